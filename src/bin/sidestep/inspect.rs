@@ -1,0 +1,105 @@
+//! `check-config` and `kinematics`: look at the model without running anything.
+
+use std::path::PathBuf;
+
+use sidestep::config::{default_config_path, load_controller_config};
+use sidestep::control::ControllerModel;
+use sidestep::model::{forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace};
+
+pub fn check_config(file: Option<PathBuf>) -> Result<(), String> {
+    let path = file.unwrap_or_else(default_config_path);
+    let loaded = load_controller_config(&path).map_err(|e| e.to_string())?;
+    let model = ControllerModel::from_config(&loaded).map_err(|e| e.to_string())?;
+    let robot = &model.robot;
+    println!("config {} OK", path.display());
+    println!("urdf   {}", loaded.urdf_path.display());
+    println!("period {} s", model.period_s);
+    println!("\njoints (q index, name, lower..upper rad, |qdot| limit rad/s):");
+    for (i, name) in robot.joint_names().iter().enumerate() {
+        println!(
+            "  {i:2} {name:10} {:+.4} .. {:+.4}  {:.2}",
+            robot.lower_limits_rad()[i],
+            robot.upper_limits_rad()[i],
+            model.velocity_limit_rad_s[i]
+        );
+    }
+    println!("\nsegments (name, link, volume):");
+    for s in &model.segments {
+        println!("  {:12} {:14} {:?}", s.name, robot.link_name(s.link), s.volume);
+    }
+    println!(
+        "\nQP rows: {} = {} self pairs + {} obstacles x {} parts",
+        model.n_rows(),
+        model.self_pair_count,
+        model.max_obstacles,
+        model.obstacle_parts.len()
+    );
+    for i in 0..model.self_pair_count {
+        println!("  row {i:2}: {}", model.row_name(i));
+    }
+    let d = &model.damper;
+    println!(
+        "\nvelocity damper: xi {} m/s, d_s {} m, d_i {} m; joint damper: xi_q {} rad/s, q_s {} rad, q_i {} rad",
+        d.xi_m_s, d.d_s_m, d.d_i_m,
+        model.joint_damper.xi_q_rad_s, model.joint_damper.q_s_rad, model.joint_damper.q_i_rad
+    );
+    Ok(())
+}
+
+pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), String> {
+    if q.len() != 12 {
+        return Err(format!("--q needs 12 joint angles (rad), got {}", q.len()));
+    }
+    if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+        return Err(format!("--q[{i}] is not finite"));
+    }
+    let path = config.unwrap_or_else(default_config_path);
+    let loaded = load_controller_config(&path).map_err(|e| e.to_string())?;
+    let robot = &loaded.model;
+    let qv = JointVector::from_column_slice(q);
+    let mut ws = KinematicsWorkspace::new(robot);
+    forward_kinematics(robot, &mut ws, &qv);
+    sole_jacobians(robot, &mut ws);
+    let mut legs = Vec::new();
+    for leg in 0..2 {
+        let pose = ws.pelvis_T_sole(leg);
+        let jac = ws.sole_jacobian(leg);
+        let m = (jac * jac.transpose()).determinant().max(0.0).sqrt();
+        let r = pose.rotation.to_rotation_matrix();
+        let rows = |n: usize, f: &dyn Fn(usize, usize) -> f64, c: usize| -> Vec<Vec<f64>> {
+            (0..n).map(|i| (0..c).map(|j| f(i, j)).collect()).collect()
+        };
+        legs.push(serde_json::json!({
+            "leg": robot.leg_name(leg),
+            "position_m": pose.translation.vector.as_slice(),
+            "rotation": rows(3, &|i, j| r[(i, j)], 3),
+            "jacobian": rows(6, &|i, j| jac[(i, j)], 12),
+            "manipulability": m,
+        }));
+    }
+    if json {
+        let doc = serde_json::json!({ "frame": "pelvis (Waist)", "q_rad": q, "soles": legs });
+        println!("{}", serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?);
+        return Ok(());
+    }
+    for l in &legs {
+        println!("{} sole (pelvis frame)", l["leg"].as_str().unwrap_or("?"));
+        println!("  position_m {}", l["position_m"]);
+        println!("  rotation");
+        for row in l["rotation"].as_array().into_iter().flatten() {
+            println!("    {row}");
+        }
+        println!("  jacobian 6x12 (rows vx vy vz wx wy wz)");
+        for row in l["jacobian"].as_array().into_iter().flatten() {
+            let v: Vec<String> = row
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(|x| format!("{:+.4}", x.as_f64().unwrap_or(f64::NAN)))
+                .collect();
+            println!("    {}", v.join(" "));
+        }
+        println!("  manipulability sqrt(det(J J^T)) = {}", l["manipulability"]);
+    }
+    Ok(())
+}

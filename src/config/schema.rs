@@ -1,0 +1,222 @@
+//! Typed controller configuration (`config/coman.toml`): serde structs whose field
+//! names carry units. Parsing only; the checks live in `validate.rs`.
+
+use serde::{Deserialize, Serialize};
+
+/// The whole controller configuration file.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    pub robot: RobotSection,
+    pub joints: JointsSection,
+    pub segments: Vec<SegmentSection>,
+    pub collision: CollisionSection,
+    pub velocity_damper: VelocityDamperSection,
+    pub joint_limit_damper: JointLimitDamperSection,
+    pub cartesian: CartesianSection,
+    pub joint_tasks: JointTasksSection,
+    pub solver: SolverSection,
+    pub service: ServiceSection,
+}
+
+/// `[robot]`: the URDF, the base link and the two leg chains.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// URDF path, relative to the config file.
+    pub urdf: String,
+    /// Base link of both chains (the pelvis); every kinematic quantity is in its frame.
+    pub base_link: String,
+    /// Tick period Δt (s).
+    pub period_s: f64,
+    /// Exactly two legs: left, then right.
+    pub legs: Vec<LegSection>,
+}
+
+/// `[[robot.legs]]`: one 6-joint chain from the base to a sole frame.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegSection {
+    pub name: String,
+    /// Joint names, proximal to distal.
+    pub joints: Vec<String>,
+    /// Fixed frame at the sole, below the ankle.
+    pub sole_frame: String,
+}
+
+/// `[joints]`: velocity limits and the nominal stance.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointsSection {
+    /// |q̇| limit for every joint (rad/s); the URDF's values are placeholders.
+    pub velocity_limit_rad_s: f64,
+    /// Stance per leg, in chain order (rad); both legs use it.
+    pub stance_rad: Vec<f64>,
+}
+
+/// `[[segments]]`: one swept-sphere volume in a link frame.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSection {
+    /// `<leg>_<part>`, e.g. `left_thigh`; part is thigh, calf, ankle or foot.
+    pub name: String,
+    pub link: String,
+    /// `capsule` (a_m, b_m, radius_m) or `round_box` (center_m, half_extents_m, radius_m).
+    pub kind: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a_m: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_m: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center_m: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_extents_m: Option<[f64; 3]>,
+    pub radius_m: f64,
+}
+
+/// `[collision]`: self-collision pairs and obstacle pairs.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionSection {
+    /// Segment-name pairs between the legs (the paper's 7).
+    pub pairs: Vec<[String; 2]>,
+    /// Parts of the swing leg checked against every obstacle (foot, calf, thigh).
+    pub obstacle_segments: Vec<String>,
+    /// Obstacles accepted at once; fixes the QP row count.
+    pub max_obstacles: usize,
+}
+
+/// `[velocity_damper]`: eq 21.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityDamperSection {
+    pub xi_m_s: f64,
+    pub d_s_m: f64,
+    pub d_i_m: f64,
+}
+
+/// `[joint_limit_damper]`: eq 25-27.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimitDamperSection {
+    pub xi_q_rad_s: f64,
+    pub q_s_rad: f64,
+    pub q_i_rad: f64,
+}
+
+/// `[cartesian]`: eq 7-10.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartesianSection {
+    /// K_cart per DoF [vx vy vz wx wy wz] (1/s).
+    pub k_cart_1_s: [f64; 6],
+    pub w_cart: f64,
+    /// Default W_e diagonal per sole.
+    pub w_e_default: [f64; 6],
+}
+
+/// `[joint_tasks]`: eq 12-20.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointTasksSection {
+    pub w_jnt: f64,
+    pub a_manipulability: f64,
+    pub a_tikhonov: f64,
+    pub a_previous: f64,
+}
+
+/// `[solver]`: Clarabel and the certified warm start.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSection {
+    pub max_iter: u32,
+    pub tol_feas: f64,
+    pub tol_gap_abs: f64,
+    pub tol_gap_rel: f64,
+    pub warm_tol_stationarity: f64,
+    pub warm_tol_feasibility: f64,
+    pub warm_max_corrections: u32,
+}
+
+/// `[service]`: the real-time loop around the tick.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServiceSection {
+    pub stale_after_s: f64,
+    pub gait_stale_after_s: f64,
+    pub obstacles_stale_after_s: f64,
+    pub joint_range_margin_rad: f64,
+    /// Core to pin the control thread to; −1 leaves it unpinned.
+    pub cpu_core: i64,
+    /// SCHED_FIFO priority 1-99; 0 leaves the default scheduler.
+    pub fifo_priority: i32,
+    pub lock_memory: bool,
+}
+
+/// Every key the schema knows, by table path (`[]` marks array-of-table elements).
+/// Used to report *every* unknown key, not just serde's first.
+pub(crate) const KNOWN_KEYS: &[(&str, &[&str])] = &[
+    (
+        "",
+        &[
+            "robot",
+            "joints",
+            "segments",
+            "collision",
+            "velocity_damper",
+            "joint_limit_damper",
+            "cartesian",
+            "joint_tasks",
+            "solver",
+            "service",
+        ],
+    ),
+    ("robot", &["urdf", "base_link", "period_s", "legs"]),
+    ("robot.legs[]", &["name", "joints", "sole_frame"]),
+    ("joints", &["velocity_limit_rad_s", "stance_rad"]),
+    (
+        "segments[]",
+        &[
+            "name",
+            "link",
+            "kind",
+            "a_m",
+            "b_m",
+            "center_m",
+            "half_extents_m",
+            "radius_m",
+        ],
+    ),
+    ("collision", &["pairs", "obstacle_segments", "max_obstacles"]),
+    ("velocity_damper", &["xi_m_s", "d_s_m", "d_i_m"]),
+    ("joint_limit_damper", &["xi_q_rad_s", "q_s_rad", "q_i_rad"]),
+    ("cartesian", &["k_cart_1_s", "w_cart", "w_e_default"]),
+    (
+        "joint_tasks",
+        &["w_jnt", "a_manipulability", "a_tikhonov", "a_previous"],
+    ),
+    (
+        "solver",
+        &[
+            "max_iter",
+            "tol_feas",
+            "tol_gap_abs",
+            "tol_gap_rel",
+            "warm_tol_stationarity",
+            "warm_tol_feasibility",
+            "warm_max_corrections",
+        ],
+    ),
+    (
+        "service",
+        &[
+            "stale_after_s",
+            "gait_stale_after_s",
+            "obstacles_stale_after_s",
+            "joint_range_margin_rad",
+            "cpu_core",
+            "fifo_priority",
+            "lock_memory",
+        ],
+    ),
+];

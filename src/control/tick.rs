@@ -1,0 +1,341 @@
+//! The tick: inputs -> validate -> kinematics -> distances -> QP -> q̇*, q*, ė, eq 31.
+//!
+//! Pure: no clock, no I/O, no lock, no heap allocation (the Clarabel call aside, which
+//! only the cold path reaches), no panic on any input. Whatever goes wrong, the output
+//! is a finite, safe command with its fault flags set.
+
+use nalgebra::{Isometry3, Vector3};
+
+use super::faults::FaultFlags;
+use super::io::{GaitInput, TickInputs, TickOutput};
+use super::setup::{ControllerModel, RowKind};
+use super::workspace::TickWorkspace;
+use crate::collision::{pair_geometry_to, velocity_damper_rhs};
+use crate::model::{
+    forward_kinematics, manipulability_gradient_to, point_jacobian_to, sole_jacobians,
+    JointVector,
+};
+use crate::qp::bounds::joint_bounds_to;
+use crate::qp::tasks::{cartesian_reference, joint_task_target, objective_to, Twist};
+use crate::qp::QpStatus;
+
+/// Runs one control tick. See the module header for the contract.
+pub fn tick(
+    model: &ControllerModel,
+    ws: &mut TickWorkspace,
+    inputs: &TickInputs<'_>,
+    out: &mut TickOutput,
+) {
+    let mut faults = inputs.input_faults;
+    out.report.qp = super::io::no_solve();
+    out.landing_active = false;
+
+    let Some(q) = inputs.q_rad.filter(|q| q.iter().all(|v| v.is_finite())) else {
+        if inputs.q_rad.is_some() {
+            faults |= FaultFlags::NON_FINITE;
+        }
+        hold(ws, None, faults, out);
+        return;
+    };
+    let lower = model.robot.lower_limits_rad();
+    let upper = model.robot.upper_limits_rad();
+    if (0..q.len()).any(|j| q[j] < lower[j] || q[j] > upper[j]) {
+        faults |= FaultFlags::JOINT_OUT_OF_LIMITS;
+    }
+
+    // Kinematics first: distances are reported even while holding.
+    forward_kinematics(&model.robot, &mut ws.kin, q);
+    sole_jacobians(&model.robot, &mut ws.kin);
+
+    let gait = match inputs.gait {
+        Some(g) if gait_is_finite(g) => Some(g),
+        Some(_) => {
+            faults |= FaultFlags::NON_FINITE;
+            None
+        }
+        None => {
+            faults |= FaultFlags::NO_GAIT_REFERENCE;
+            None
+        }
+    };
+    let constraints_ok = collision_rows(model, ws, gait, inputs, out);
+    if out.report.min_distance_m < model.damper.d_s_m {
+        faults |= FaultFlags::INSIDE_SECURITY_DISTANCE;
+    }
+    let Some(gait) = gait.filter(|_| constraints_ok) else {
+        if !constraints_ok {
+            faults |= FaultFlags::NON_FINITE;
+        }
+        hold(ws, Some(q), faults, out);
+        return;
+    };
+
+    // Cartesian references (eq 10) and the objective (eq 5-20).
+    for leg in 0..2 {
+        ws.xdot[leg] = cartesian_reference(
+            &gait.pelvis_t_sole_des[leg],
+            &gait.sole_twist_des[leg],
+            ws.kin.pelvis_T_sole(leg),
+            &model.k_cart_1_s,
+        );
+    }
+    if model.a_manipulability > 0.0 {
+        manipulability_gradient_to(&model.robot, &mut ws.kin, q, &mut ws.grad_f);
+    } else {
+        ws.grad_f.fill(0.0);
+    }
+    let b_jnt = joint_task_target(
+        model.a_manipulability,
+        &ws.grad_f,
+        model.a_previous,
+        &ws.qdot_previous,
+    );
+    let jacobians = [*ws.kin.sole_jacobian(0), *ws.kin.sole_jacobian(1)];
+    objective_to(
+        &jacobians,
+        &gait.w_e,
+        &ws.xdot,
+        &b_jnt,
+        &model.weights,
+        &mut ws.problem.hessian,
+        &mut ws.problem.gradient,
+    );
+    joint_bounds_to(
+        q,
+        lower,
+        upper,
+        &model.velocity_limit_rad_s,
+        &model.joint_damper,
+        &mut ws.problem.lower,
+        &mut ws.problem.upper,
+    );
+
+    let outcome = ws.solver.solve(&ws.problem, &mut ws.x);
+    out.report.qp = outcome;
+    match outcome.status {
+        QpStatus::Solved | QpStatus::AlmostSolved => {}
+        status => {
+            faults |= match status {
+                QpStatus::Infeasible => FaultFlags::QP_INFEASIBLE,
+                QpStatus::IterationLimit => FaultFlags::QP_ITERATION_LIMIT,
+                QpStatus::InvalidInput => FaultFlags::NON_FINITE,
+                _ => FaultFlags::QP_NUMERICAL_ERROR,
+            };
+            hold(ws, Some(q), faults, out);
+            return;
+        }
+    }
+    if !ws.x.iter().all(|v| v.is_finite()) {
+        hold(ws, Some(q), faults | FaultFlags::QP_NUMERICAL_ERROR, out);
+        return;
+    }
+
+    // Integrate and report (eq 11).
+    out.qdot_rad_s = ws.x;
+    out.q_target_rad = q + ws.x * model.period_s;
+    for (leg, jac) in jacobians.iter().enumerate() {
+        out.velocity_error[leg] = jac * ws.x - ws.xdot[leg];
+    }
+    ws.qdot_previous = ws.x;
+    ws.hold_target = Some(out.q_target_rad);
+    record_active_set(ws, out);
+    landing_modification(model, ws, gait, out);
+    out.report.faults = faults;
+}
+
+/// Holds the last target (or the measured pose) with q̇ = 0.
+fn hold(ws: &mut TickWorkspace, q: Option<&JointVector>, faults: FaultFlags, out: &mut TickOutput) {
+    let target = ws.hold_target.or_else(|| q.copied());
+    match target {
+        Some(t) => {
+            out.q_target_rad = t;
+            ws.hold_target = Some(t);
+        }
+        // Nothing was ever measured: there is no pose to hold. Publish zeros flagged
+        // HOLD|STALE; the service never forwards a target before its first snapshot.
+        None => out.q_target_rad = JointVector::zeros(),
+    }
+    out.qdot_rad_s = JointVector::zeros();
+    out.velocity_error = [Twist::zeros(); 2];
+    ws.qdot_previous = JointVector::zeros();
+    out.report.row_active.iter_mut().for_each(|a| *a = false);
+    out.report.bound_active_lower = [false; 12];
+    out.report.bound_active_upper = [false; 12];
+    out.report.faults = faults | FaultFlags::HOLD;
+}
+
+fn gait_is_finite(g: &GaitInput) -> bool {
+    let iso_ok = |t: &Isometry3<f64>| {
+        t.translation.vector.iter().all(|v| v.is_finite())
+            && t.rotation.coords.iter().all(|v| v.is_finite())
+    };
+    g.pelvis_t_sole_des.iter().all(iso_ok)
+        && iso_ok(&g.world_t_support_sole)
+        && g.sole_twist_des.iter().all(|t| t.iter().all(|v| v.is_finite()))
+        && g.w_e.iter().all(|w| w.iter().all(|v| v.is_finite() && *v >= 0.0))
+        && g.swing_leg.is_none_or(|l| l < 2)
+        && g.support_leg < 2
+}
+
+/// Distances of every pair, and the velocity-damper rows of those within d_i
+/// (eq 21-24). Rows keep their slot whether used or not. Returns false when a row
+/// came out non-finite (then the tick holds).
+fn collision_rows(
+    model: &ControllerModel,
+    ws: &mut TickWorkspace,
+    gait: Option<&GaitInput>,
+    inputs: &TickInputs<'_>,
+    out: &mut TickOutput,
+) -> bool {
+    let report = &mut out.report;
+    report.min_distance_m = f64::INFINITY;
+    let mut ok = true;
+    // Obstacles go into the support sole frame (paper Sec II-A.3).
+    let obstacle_leg = gait.and_then(|g| g.swing_leg.map(|s| (s, g)));
+    if let Some((_, g)) = obstacle_leg {
+        let sole_t_world = g.world_t_support_sole.inverse();
+        for (volume, obstacle) in ws.obstacle_volumes.iter_mut().zip(inputs.obstacles.as_slice()) {
+            let sole_t_box = sole_t_world * obstacle.world_t_box;
+            if volume
+                .set_oriented_box(&sole_t_box, &obstacle.half_extents_m)
+                .is_err()
+            {
+                ok = false;
+            }
+        }
+    }
+    for (row, kind) in model.rows.iter().enumerate() {
+        let (link_a, pose_a, volume_a, link_b, pose_b, volume_b) = match *kind {
+            RowKind::SelfPair { a, b } => {
+                let (Some(sa), Some(sb)) = (model.segments.get(a), model.segments.get(b)) else {
+                    continue;
+                };
+                (
+                    sa.link,
+                    *ws.kin.pelvis_T_link(sa.link),
+                    &sa.volume,
+                    sb.link,
+                    *ws.kin.pelvis_T_link(sb.link),
+                    &sb.volume,
+                )
+            }
+            RowKind::Obstacle { obstacle, part } => {
+                let used = obstacle < inputs.obstacles.len();
+                let seg = obstacle_leg
+                    .filter(|_| used)
+                    .and_then(|(swing, _)| model.segment_index.get(swing)?.get(part).copied())
+                    .and_then(|i| model.segments.get(i));
+                let (Some(seg), Some(volume), Some((swing, g))) =
+                    (seg, ws.obstacle_volumes.get(obstacle), obstacle_leg)
+                else {
+                    set_row_absent(ws, report, row);
+                    continue;
+                };
+                let _ = swing;
+                let sole = model.robot.sole_link(g.support_leg);
+                (
+                    seg.link,
+                    *ws.kin.pelvis_T_link(seg.link),
+                    &seg.volume,
+                    sole,
+                    *ws.kin.pelvis_T_link(sole),
+                    volume,
+                )
+            }
+        };
+        pair_geometry_to(volume_a, &pose_a, volume_b, &pose_b, &mut ws.pair);
+        let d = ws.pair.distance_m;
+        if let Some(x) = report.row_distance_m.get_mut(row) {
+            *x = d;
+        }
+        if let Some(x) = report.row_present.get_mut(row) {
+            *x = true;
+        }
+        report.min_distance_m = report.min_distance_m.min(d);
+        let damper = &model.damper;
+        let rhs = velocity_damper_rhs(d, damper.d_s_m, damper.d_i_m, damper.xi_m_s)
+            .filter(|_| model.avoidance_enabled);
+        let Some(rhs) = rhs else {
+            ws.problem.disable_row(row);
+            if let Some(x) = report.row_in_qp.get_mut(row) {
+                *x = false;
+            }
+            continue;
+        };
+        // nᵀ(J_p1 − J_p2) q̇ ≥ −ξ (d − d_s)/(d_i − d_s)   (eq 22, denominator as eq 21)
+        point_jacobian_to(&model.robot, &ws.kin, link_a, &ws.pair.p1_pelvis, &mut ws.jac_a);
+        point_jacobian_to(&model.robot, &ws.kin, link_b, &ws.pair.p2_pelvis, &mut ws.jac_b);
+        let n: Vector3<f64> = ws.pair.normal_pelvis;
+        let coefficients = n.transpose() * (ws.jac_a - ws.jac_b);
+        let finite = coefficients.iter().all(|v| v.is_finite()) && rhs.is_finite();
+        if !finite {
+            ok = false;
+            ws.problem.disable_row(row);
+            continue;
+        }
+        if let Some(mut r) = (row < ws.problem.n_rows()).then(|| ws.problem.rows.row_mut(row)) {
+            r.copy_from(&coefficients);
+        }
+        if let Some(c) = ws.problem.rows_rhs.get_mut(row) {
+            *c = rhs;
+        }
+        if let Some(x) = report.row_in_qp.get_mut(row) {
+            *x = true;
+        }
+    }
+    ok
+}
+
+fn set_row_absent(ws: &mut TickWorkspace, report: &mut super::io::TickReport, row: usize) {
+    ws.problem.disable_row(row);
+    for flags in [&mut report.row_present, &mut report.row_in_qp] {
+        if let Some(x) = flags.get_mut(row) {
+            *x = false;
+        }
+    }
+    if let Some(x) = report.row_distance_m.get_mut(row) {
+        *x = f64::INFINITY;
+    }
+}
+
+fn record_active_set(ws: &TickWorkspace, out: &mut TickOutput) {
+    let report = &mut out.report;
+    for (dst, src) in report.row_active.iter_mut().zip(ws.solver.active_rows()) {
+        *dst = *src;
+    }
+    for j in 0..12 {
+        report.bound_active_lower[j] = ws.solver.lower_multipliers()[j] > 0.0;
+        report.bound_active_upper[j] = ws.solver.upper_multipliers()[j] > 0.0;
+    }
+}
+
+/// Eq 31: D_k = D_{k−1} + Δt ė_swing (horizontal), in the world frame, only while the
+/// gait arms it for this swing. Resets when the swing targets a new footstep.
+fn landing_modification(
+    model: &ControllerModel,
+    ws: &mut TickWorkspace,
+    gait: &GaitInput,
+    out: &mut TickOutput,
+) {
+    let swing = match gait.swing_leg {
+        Some(s) if gait.landing_modification_armed => s,
+        _ => {
+            out.landing_shift_xy_m = [0.0; 2];
+            return;
+        }
+    };
+    if ws.landing_step != Some(gait.step_index) {
+        ws.landing_step = Some(gait.step_index);
+        ws.landing_shift_xy_m = [0.0; 2];
+    }
+    // world_R_pelvis from the planned support sole and its measured pose.
+    let pelvis_r_sole = ws.kin.pelvis_T_sole(gait.support_leg).rotation;
+    let world_r_pelvis = gait.world_t_support_sole.rotation * pelvis_r_sole.inverse();
+    let e = out.velocity_error.get(swing).copied().unwrap_or_default();
+    let e_world = world_r_pelvis * Vector3::new(e[0], e[1], e[2]);
+    ws.landing_shift_xy_m[0] += model.period_s * e_world.x;
+    ws.landing_shift_xy_m[1] += model.period_s * e_world.y;
+    out.landing_shift_xy_m = ws.landing_shift_xy_m;
+    out.landing_active = true;
+    out.landing_step_index = gait.step_index;
+}

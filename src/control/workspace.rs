@@ -1,0 +1,85 @@
+//! Every mutable buffer of the tick, sized once from the [`ControllerModel`].
+
+use super::setup::ControllerModel;
+use crate::collision::{CollisionVolume, PairGeometry, VolumeShape};
+use crate::model::{JointVector, KinematicsWorkspace, PointJacobian};
+use crate::qp::tasks::Twist;
+use crate::qp::{QpProblem, QpSetupError, QpSolver};
+use nalgebra::{Isometry3, Vector3};
+
+/// Why a workspace could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum WorkspaceError {
+    #[error("QP solver setup: {0}")]
+    Solver(QpSetupError),
+    #[error("obstacle volume: {0}")]
+    Volume(String),
+}
+
+/// The tick's working memory: reuse one instance for every tick.
+pub struct TickWorkspace {
+    pub(crate) kin: KinematicsWorkspace,
+    pub(crate) problem: QpProblem,
+    pub(crate) solver: QpSolver,
+    pub(crate) obstacle_volumes: Vec<CollisionVolume>,
+    pub(crate) pair: PairGeometry,
+    pub(crate) jac_a: PointJacobian,
+    pub(crate) jac_b: PointJacobian,
+    pub(crate) xdot: [Twist; 2],
+    pub(crate) grad_f: JointVector,
+    pub(crate) qdot_previous: JointVector,
+    pub(crate) x: JointVector,
+    /// Last published target: what a hold keeps commanding.
+    pub(crate) hold_target: Option<JointVector>,
+    pub(crate) landing_step: Option<u32>,
+    pub(crate) landing_shift_xy_m: [f64; 2],
+}
+
+impl TickWorkspace {
+    /// Allocates every buffer and sets up the solver once.
+    pub fn new(model: &ControllerModel) -> Result<Self, WorkspaceError> {
+        let n_rows = model.n_rows();
+        let placeholder = VolumeShape::OrientedBox {
+            frame_T_box: Isometry3::identity(),
+            half_extents_m: Vector3::new(0.01, 0.01, 0.01),
+        };
+        let obstacle_volumes = (0..model.max_obstacles)
+            .map(|_| CollisionVolume::new(&placeholder))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| WorkspaceError::Volume(e.to_string()))?;
+        Ok(Self {
+            kin: KinematicsWorkspace::new(&model.robot),
+            problem: QpProblem::new(n_rows),
+            solver: QpSolver::new(n_rows, &model.solver).map_err(WorkspaceError::Solver)?,
+            obstacle_volumes,
+            pair: PairGeometry::default(),
+            jac_a: PointJacobian::zeros(),
+            jac_b: PointJacobian::zeros(),
+            xdot: [Twist::zeros(); 2],
+            grad_f: JointVector::zeros(),
+            qdot_previous: JointVector::zeros(),
+            x: JointVector::zeros(),
+            hold_target: None,
+            landing_step: None,
+            landing_shift_xy_m: [0.0; 2],
+        })
+    }
+
+    /// Kinematics of the last tick (poses and Jacobians at its measured q).
+    pub fn kinematics(&self) -> &KinematicsWorkspace {
+        &self.kin
+    }
+
+    /// The QP solver (to switch the warm start off, or read its multipliers).
+    pub fn solver_mut(&mut self) -> &mut QpSolver {
+        &mut self.solver
+    }
+
+    /// Forgets the hold target and the previous solution (a fresh start).
+    pub fn reset(&mut self) {
+        self.hold_target = None;
+        self.qdot_previous = JointVector::zeros();
+        self.landing_step = None;
+        self.landing_shift_xy_m = [0.0; 2];
+    }
+}

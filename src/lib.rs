@@ -1,0 +1,21 @@
+//! sidestep: reactive collision avoidance for the legs of the COMAN humanoid.
+//!
+//! Every tick solves one small QP (weighted inverse kinematics with velocity-damper
+//! collision constraints and joint-limit bounds, Zhou et al., "A Generic
+//! Optimization-based Framework for Reactive Collision Avoidance in Bipedal
+//! Locomotion"). The folders follow the tick: `model` → `collision` → `qp` →
+//! `control`; `gait`, `sim` and `scenario` drive it in-process; `msg`, `ipc`, `rt`
+//! and `telemetry` form the service around it.
+
+pub mod collision;
+pub mod config;
+pub mod control;
+pub mod gait;
+pub mod ipc;
+pub mod model;
+pub mod msg;
+pub mod qp;
+pub mod rt;
+pub mod scenario;
+pub mod sim;
+pub mod telemetry;

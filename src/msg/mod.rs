@@ -1,0 +1,112 @@
+//! Wire messages: fixed-size `#[repr(C)]` payloads exchanged over iceoryx2, and
+//! their validation.
+//!
+//! Every payload starts with a [`MessageHeader`] (format version, sequence,
+//! publisher epoch, source and publish timestamps in `CLOCK_MONOTONIC` ns) and
+//! carries a versioned iceoryx2 type name (`sidestep::SensorSnapshotV1`), so a peer
+//! built against another layout is refused by iceoryx2 itself. Layouts have no
+//! implicit padding (explicit `_pad*` fields instead) and are pinned by compile-time
+//! size and offset asserts; `bindings/c/sidestep.h` and
+//! `bindings/python/sidestep_msgs.py` are checked against [`layout::layout`] by
+//! `tests/bindings_layout.rs`.
+//!
+//! Frames: "pelvis" is the Waist link (x forward, y left, z up); "world" is the gait
+//! world frame; "sole" is the `l_sole` / `r_sole` frame. Quaternions are `[w, x, y, z]`.
+//! Joint arrays follow `config/coman.toml`: the left leg's six joints, then the
+//! right leg's. Per-foot arrays are indexed `[left, right]`.
+//!
+//! Validation (`validate`, [`SequenceTracker`], [`MessageHeader::check_fresh`]) is
+//! hot-path code: allocation-free and panic-free on any bit pattern; a bad sample
+//! yields a small `Copy` [`RejectReason`]. This module never names an iceoryx2 type
+//! other than the `ZeroCopySend` derive, and never does I/O.
+
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
+mod check;
+pub mod codes;
+mod gait;
+mod header;
+mod landing;
+pub mod layout;
+mod limits;
+mod obstacles;
+mod reject;
+mod sensor;
+mod sequence;
+mod targets;
+mod telemetry;
+
+pub use codes::{Contact, Leg, SolvePath, SolverStatus, Support};
+pub use gait::GaitReferenceV1;
+pub use header::{fresh_publisher_epoch, MessageHeader, WireMessage};
+pub use landing::LandingUpdateV1;
+pub use limits::{JointRanges, JointRangesError};
+pub use obstacles::{Obstacle, ObstaclesV1};
+pub use reject::{MsgField, RejectCategory, RejectCounters, RejectReason};
+pub use sensor::SensorSnapshotV1;
+pub use sequence::SequenceTracker;
+pub use targets::JointTargetsV1;
+pub use telemetry::TelemetryV1;
+
+/// Layout version of every message in this module; a receiver rejects any other
+/// value with [`RejectReason::WrongVersion`]. Bumped with the `V<n>` type names.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Capacity of the joint arrays (COMAN's legs use 12).
+pub const MAX_JOINTS: usize = 16;
+
+/// Capacity of [`ObstaclesV1::obstacles`].
+pub const MAX_OBSTACLES: usize = 16;
+
+/// Capacity of the per-pair telemetry arrays: the 7 self-collision pairs plus
+/// swing foot, calf and thigh against each obstacle.
+pub const MAX_PAIRS: usize = 7 + 3 * MAX_OBSTACLES;
+
+/// Identity quaternion `[w, x, y, z]`.
+pub const IDENTITY_QUATERNION: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
+
+/// Sanity bounds used by `validate`. They lie far beyond anything the robot can
+/// reach: a value outside them is a corrupt sample, not an unusual target.
+pub mod bounds {
+    /// Largest allowed `| ‖q‖ − 1 |` for a quaternion.
+    pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-3;
+    /// Largest coordinate of a position in the world frame (m).
+    pub const MAX_WORLD_COORDINATE_M: f64 = 1.0e3;
+    /// Largest coordinate of a sole position in the pelvis frame (m).
+    pub const MAX_PELVIS_SOLE_COORDINATE_M: f64 = 2.0;
+    /// Largest component of a linear velocity (m/s).
+    pub const MAX_LINEAR_SPEED_M_S: f64 = 10.0;
+    /// Largest component of an angular velocity (rad/s).
+    pub const MAX_ANGULAR_SPEED_RAD_S: f64 = 100.0;
+    /// Largest component of a measured specific force (m/s²), about 100 g.
+    pub const MAX_ACCELERATION_M_S2: f64 = 1.0e3;
+    /// Largest entry of the W_e diagonal (dimensionless).
+    pub const MAX_W_E: f64 = 1.0e6;
+    /// Largest obstacle half extent (m).
+    pub const MAX_OBSTACLE_HALF_EXTENT_M: f64 = 50.0;
+    /// Largest landing shift component |D_k − D_0| (m).
+    pub const MAX_LANDING_SHIFT_M: f64 = 1.0;
+    /// Largest gait time (s), about 11.6 days.
+    pub const MAX_GAIT_TIME_S: f64 = 1.0e6;
+}
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    /// A `T` built from arbitrary bytes, for "any bit pattern" tests. Only used
+    /// with the message types, whose fields are all integers and floats: every
+    /// bit pattern is a valid value of those.
+    pub(crate) fn arbitrary<T: Copy>(bytes: &[u8]) -> T {
+        assert_eq!(bytes.len(), core::mem::size_of::<T>());
+        // SAFETY: the length matches, `read_unaligned` has no alignment demand,
+        // and every bit pattern is a valid `T` for the POD message types above.
+        unsafe { core::ptr::read_unaligned(bytes.as_ptr().cast::<T>()) }
+    }
+}

@@ -1,0 +1,301 @@
+//! Why a sample was refused: a small `Copy` reason naming the field and element,
+//! its coarse category, and the per-category counters carried in telemetry.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+/// A validated message field, for precise reject reasons.
+#[repr(u8)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[allow(missing_docs)] // each variant is the field of the same name in the message structs
+pub enum MsgField {
+    /// `header.publish_timestamp_ns` earlier than `header.source_timestamp_ns`.
+    PublishTimestamp,
+    /// `header.source_timestamp_ns` later than the receiver's clock.
+    SourceTimestamp,
+    JointCount,
+    QRad,
+    QdotRadS,
+    FootContact,
+    ImuValid,
+    WorldQPelvis,
+    PelvisOmegaRadS,
+    PelvisAccelerationMS2,
+    Support,
+    SupportLeg,
+    LandingModificationArmed,
+    SwingProgress,
+    TimeS,
+    PelvisPSoleM,
+    PelvisQSole,
+    PelvisTwistSole,
+    WE,
+    WorldPSupportSoleM,
+    WorldQSupportSole,
+    WorldLandingXyM,
+    ObstacleCount,
+    ObstacleCenter,
+    ObstacleOrientation,
+    ObstacleHalfExtents,
+    QTargetRad,
+    QdotTargetRadS,
+    SolvePath,
+    SolverStatus,
+    SwingLeg,
+    Active,
+    WorldShiftXyM,
+    PairCount,
+    MinDistanceM,
+    PairDistanceM,
+}
+
+impl MsgField {
+    /// The field's name as written in the message structs (for logs).
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::PublishTimestamp => "header.publish_timestamp_ns",
+            Self::SourceTimestamp => "header.source_timestamp_ns",
+            Self::JointCount => "joint_count",
+            Self::QRad => "q_rad",
+            Self::QdotRadS => "qdot_rad_s",
+            Self::FootContact => "foot_contact",
+            Self::ImuValid => "imu_valid",
+            Self::WorldQPelvis => "world_q_pelvis",
+            Self::PelvisOmegaRadS => "pelvis_omega_rad_s",
+            Self::PelvisAccelerationMS2 => "pelvis_acceleration_m_s2",
+            Self::Support => "support",
+            Self::SupportLeg => "support_leg",
+            Self::LandingModificationArmed => "landing_modification_armed",
+            Self::SwingProgress => "swing_progress",
+            Self::TimeS => "time_s",
+            Self::PelvisPSoleM => "pelvis_p_sole_m",
+            Self::PelvisQSole => "pelvis_q_sole",
+            Self::PelvisTwistSole => "pelvis_twist_sole",
+            Self::WE => "w_e",
+            Self::WorldPSupportSoleM => "world_p_support_sole_m",
+            Self::WorldQSupportSole => "world_q_support_sole",
+            Self::WorldLandingXyM => "world_landing_xy_m",
+            Self::ObstacleCount => "count",
+            Self::ObstacleCenter => "obstacles.world_p_center_m",
+            Self::ObstacleOrientation => "obstacles.world_q",
+            Self::ObstacleHalfExtents => "obstacles.half_extents_m",
+            Self::QTargetRad => "q_target_rad",
+            Self::QdotTargetRadS => "qdot_target_rad_s",
+            Self::SolvePath => "solve_path",
+            Self::SolverStatus => "solver_status",
+            Self::SwingLeg => "swing_leg",
+            Self::Active => "active",
+            Self::WorldShiftXyM => "world_shift_xy_m",
+            Self::PairCount => "pair_count",
+            Self::MinDistanceM => "min_distance_m",
+            Self::PairDistanceM => "pair_distance_m",
+        }
+    }
+}
+
+/// Why a sample was rejected. `index` is the row-major flat index of the offending
+/// element inside `field` (for a quaternion of bad norm, the index of its `w`;
+/// for obstacle fields, `obstacle * components + component`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RejectReason {
+    /// `header.format_version` differs from [`super::FORMAT_VERSION`].
+    WrongVersion {
+        /// The version found in the sample.
+        found: u32,
+    },
+    /// NaN or ±Inf in a float field.
+    NonFinite {
+        /// The field.
+        field: MsgField,
+        /// Flat element index.
+        index: u16,
+    },
+    /// A finite value, a quaternion norm or an enumeration code outside its range.
+    OutOfRange {
+        /// The field.
+        field: MsgField,
+        /// Flat element index.
+        index: u16,
+    },
+    /// A count above capacity, or different from what the receiver expects.
+    BadCount {
+        /// The count field.
+        field: MsgField,
+        /// The count found in the sample.
+        found: u32,
+    },
+    /// The sequence did not increase within the publisher's epoch.
+    SequenceNotIncreasing {
+        /// Last accepted sequence of this epoch.
+        last: u64,
+        /// Sequence of the refused sample.
+        found: u64,
+    },
+    /// The sample's source timestamp is older than the receiver allows.
+    Stale {
+        /// Age at the check (ns).
+        age_ns: u64,
+    },
+}
+
+/// Coarse class of a [`RejectReason`], one telemetry counter each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RejectCategory {
+    /// NaN or Inf.
+    NonFinite,
+    /// Value, count, code or timestamp out of range.
+    OutOfRange,
+    /// Wrong format version.
+    WrongVersion,
+    /// Sequence not increasing.
+    Sequence,
+    /// Too old.
+    Stale,
+}
+
+impl RejectReason {
+    /// The telemetry counter this reason goes to.
+    #[must_use]
+    pub const fn category(self) -> RejectCategory {
+        match self {
+            Self::WrongVersion { .. } => RejectCategory::WrongVersion,
+            Self::NonFinite { .. } => RejectCategory::NonFinite,
+            Self::OutOfRange { .. } | Self::BadCount { .. } => RejectCategory::OutOfRange,
+            Self::SequenceNotIncreasing { .. } => RejectCategory::Sequence,
+            Self::Stale { .. } => RejectCategory::Stale,
+        }
+    }
+}
+
+impl core::fmt::Display for RejectReason {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
+            Self::WrongVersion { found } => write!(
+                f,
+                "format version {found}, expected {}",
+                super::FORMAT_VERSION
+            ),
+            Self::NonFinite { field, index } => {
+                write!(f, "non-finite value in {}[{index}]", field.name())
+            }
+            Self::OutOfRange { field, index } => {
+                write!(f, "value out of range in {}[{index}]", field.name())
+            }
+            Self::BadCount { field, found } => write!(f, "bad {} {found}", field.name()),
+            Self::SequenceNotIncreasing { last, found } => {
+                write!(f, "sequence {found} does not increase past {last}")
+            }
+            Self::Stale { age_ns } => write!(f, "sample {age_ns} ns old"),
+        }
+    }
+}
+
+/// Rejected samples of one input channel, per category (totals since start).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ZeroCopySend)]
+pub struct RejectCounters {
+    /// Samples with NaN or Inf.
+    pub non_finite: u64,
+    /// Samples with a value, count, code or timestamp out of range.
+    pub out_of_range: u64,
+    /// Samples with a wrong format version.
+    pub wrong_version: u64,
+    /// Samples whose sequence did not increase.
+    pub sequence: u64,
+    /// Samples (or ticks without a fresh sample) refused as too old.
+    pub stale: u64,
+}
+
+const _: () = assert!(core::mem::size_of::<RejectCounters>() == 40);
+
+impl RejectCounters {
+    /// All counters zero.
+    #[must_use]
+    pub const fn zeroed() -> Self {
+        Self {
+            non_finite: 0,
+            out_of_range: 0,
+            wrong_version: 0,
+            sequence: 0,
+            stale: 0,
+        }
+    }
+
+    /// Counts one rejected sample (saturating).
+    pub fn record(&mut self, reason: RejectReason) {
+        let counter = match reason.category() {
+            RejectCategory::NonFinite => &mut self.non_finite,
+            RejectCategory::OutOfRange => &mut self.out_of_range,
+            RejectCategory::WrongVersion => &mut self.wrong_version,
+            RejectCategory::Sequence => &mut self.sequence,
+            RejectCategory::Stale => &mut self.stale,
+        };
+        *counter = counter.saturating_add(1);
+    }
+
+    /// Sum over every category (saturating).
+    #[must_use]
+    pub const fn total(&self) -> u64 {
+        self.non_finite
+            .saturating_add(self.out_of_range)
+            .saturating_add(self.wrong_version)
+            .saturating_add(self.sequence)
+            .saturating_add(self.stale)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn record_counts_each_category_once() {
+        let reasons = [
+            RejectReason::WrongVersion { found: 7 },
+            RejectReason::NonFinite {
+                field: MsgField::QRad,
+                index: 3,
+            },
+            RejectReason::OutOfRange {
+                field: MsgField::QRad,
+                index: 3,
+            },
+            RejectReason::BadCount {
+                field: MsgField::JointCount,
+                found: 99,
+            },
+            RejectReason::SequenceNotIncreasing { last: 5, found: 5 },
+            RejectReason::Stale { age_ns: 1 },
+        ];
+        let mut c = RejectCounters::zeroed();
+        for r in reasons {
+            c.record(r);
+        }
+        assert_eq!(c.non_finite, 1);
+        assert_eq!(c.out_of_range, 2);
+        assert_eq!(c.wrong_version, 1);
+        assert_eq!(c.sequence, 1);
+        assert_eq!(c.stale, 1);
+        assert_eq!(c.total(), reasons.len() as u64);
+    }
+
+    #[test]
+    fn counters_saturate() {
+        let mut c = RejectCounters {
+            stale: u64::MAX,
+            ..RejectCounters::zeroed()
+        };
+        c.record(RejectReason::Stale { age_ns: 0 });
+        assert_eq!(c.stale, u64::MAX);
+        assert_eq!(c.total(), u64::MAX);
+    }
+
+    #[test]
+    fn display_names_the_field_and_index() {
+        let r = RejectReason::NonFinite {
+            field: MsgField::QdotRadS,
+            index: 11,
+        };
+        assert_eq!(r.to_string(), "non-finite value in qdot_rad_s[11]");
+    }
+}

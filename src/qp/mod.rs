@@ -1,0 +1,12 @@
+//! QP stage: the solver layer (Clarabel set up once and updated in place, with a
+//! certified warm start). Task, bound and assembly code fill a [`QpProblem`]
+//! every tick; [`QpSolver`] solves it without allocating.
+
+pub mod bounds;
+pub mod solver;
+pub mod tasks;
+
+pub use solver::{
+    BoundState, QpOutcome, QpProblem, QpSetupError, QpSolver, QpStatus, SolvePath, SolverSettings,
+    VarVector, N_VARS,
+};

@@ -1,0 +1,91 @@
+//! KKT residuals of a candidate answer, with the multiplier convention of the
+//! solver layer: `P x + g − Cᵀλ − μ_lb + μ_ub = 0`, λ, μ_lb, μ_ub ≥ 0.
+//!
+//! Used to certify the warm path, to check Clarabel's reduced-accuracy answers,
+//! and by the tests. Pure arithmetic on caller storage: no allocation, no panic.
+
+use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+
+/// Residuals of one candidate (x, λ, μ_lb, μ_ub).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct KktResiduals {
+    /// ‖P x + g − Cᵀλ − μ_lb + μ_ub‖∞.
+    pub stationarity: f64,
+    /// Largest violation of a row (c − C x) or bound (lb − x, x − ub), ≥ 0.
+    pub max_violation: f64,
+    /// Largest |multiplier × slack| over rows and bounds.
+    pub complementarity: f64,
+    /// Most negative multiplier (0 when all are ≥ 0), reported as a value ≤ 0.
+    pub min_multiplier: f64,
+}
+
+/// Writes the stationarity residual `P x + g − Cᵀλ − μ_lb + μ_ub` into `out`;
+/// `p_sym` is the symmetric Hessian. Extra `row_multipliers` entries are ignored.
+pub fn stationarity_to(
+    problem: &QpProblem,
+    p_sym: &VarMatrix,
+    x: &VarVector,
+    row_multipliers: &[f64],
+    lower_multipliers: &VarVector,
+    upper_multipliers: &VarVector,
+    out: &mut VarVector,
+) {
+    p_sym.mul_to(x, out);
+    *out += problem.gradient;
+    *out -= lower_multipliers;
+    *out += upper_multipliers;
+    for (o, column) in out.iter_mut().zip(problem.rows.column_iter()) {
+        let ct_lambda: f64 = column.iter().zip(row_multipliers.iter()).map(|(c, l)| c * l).sum();
+        *o -= ct_lambda;
+    }
+}
+
+/// All KKT residuals of a candidate; `p_sym` is the symmetric Hessian.
+pub fn kkt_residuals(
+    problem: &QpProblem,
+    p_sym: &VarMatrix,
+    x: &VarVector,
+    row_multipliers: &[f64],
+    lower_multipliers: &VarVector,
+    upper_multipliers: &VarVector,
+) -> KktResiduals {
+    let mut r = VarVector::zeros();
+    stationarity_to(problem, p_sym, x, row_multipliers, lower_multipliers, upper_multipliers, &mut r);
+    let mut out = KktResiduals { stationarity: r.amax(), ..KktResiduals::default() };
+    let mut note = |slack: f64, multiplier: f64| {
+        out.max_violation = out.max_violation.max(-slack);
+        out.complementarity = out.complementarity.max((slack * multiplier).abs());
+        out.min_multiplier = out.min_multiplier.min(multiplier);
+    };
+    for i in 0..n_checked_rows(problem) {
+        let lambda = row_multipliers.get(i).copied().unwrap_or(0.0);
+        note(row_dot(problem, i, x) - problem.rows_rhs[i], lambda);
+    }
+    for j in 0..N_VARS {
+        note(x[j] - problem.lower[j], lower_multipliers[j]);
+        note(problem.upper[j] - x[j], upper_multipliers[j]);
+    }
+    out
+}
+
+/// Largest constraint violation of `x` alone (rows and bounds), ≥ 0.
+pub fn max_violation(problem: &QpProblem, x: &VarVector) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..n_checked_rows(problem) {
+        worst = worst.max(problem.rows_rhs[i] - row_dot(problem, i, x));
+    }
+    for j in 0..N_VARS {
+        worst = worst.max(problem.lower[j] - x[j]).max(x[j] - problem.upper[j]);
+    }
+    worst
+}
+
+/// Rows present in both C and c (they agree for a valid problem).
+pub(crate) fn n_checked_rows(problem: &QpProblem) -> usize {
+    problem.rows.nrows().min(problem.rows_rhs.len())
+}
+
+/// C_i x for a row index below `n_checked_rows`.
+pub(crate) fn row_dot(problem: &QpProblem, i: usize, x: &VarVector) -> f64 {
+    problem.rows.row(i).iter().zip(x.iter()).map(|(c, v)| c * v).sum()
+}

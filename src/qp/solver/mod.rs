@@ -1,0 +1,228 @@
+//! The QP solver layer (DESIGN "The tick", step 5).
+//!
+//! Solves `min ½xᵀPx + gᵀx  s.t.  C x ≥ c,  lb ≤ x ≤ ub` every tick. Clarabel is
+//! the solver of record, set up once and updated in place; the certified warm
+//! start (previous active set, accepted only with a KKT certificate) runs first
+//! when enabled. Never allocates per solve outside Clarabel's own `solve()`,
+//! never panics, never returns NaN: without a solution x is zero and the status
+//! says why.
+
+mod active_set;
+mod clarabel;
+pub mod kkt;
+mod problem;
+pub mod random;
+mod types;
+mod warm;
+
+use ::clarabel::solver::SolverStatus;
+
+pub use active_set::BoundState;
+pub use kkt::{kkt_residuals, max_violation, KktResiduals};
+pub use problem::{QpProblem, VarMatrix, VarVector, DISABLED_ROW_RHS, N_VARS};
+pub use types::{QpOutcome, QpSetupError, QpStatus, SolvePath, SolverSettings};
+
+use active_set::SolutionState;
+use clarabel::ClarabelBackend;
+use warm::{WarmResult, WarmStart};
+
+/// Largest constraint violation (row units, rad/s for bounds) accepted from a
+/// Clarabel `AlmostSolved` answer: 1e-6 rad/s moves a joint 5 nrad in a 5 ms tick.
+pub const ALMOST_SOLVED_MAX_VIOLATION: f64 = 1e-6;
+
+/// Largest stationarity residual accepted from a Clarabel `AlmostSolved` answer,
+/// relative to `1 + ‖g‖∞`.
+pub const ALMOST_SOLVED_MAX_STATIONARITY_REL: f64 = 1e-6;
+
+/// The QP solver: Clarabel plus the warm-start state, sized once in `new`.
+pub struct QpSolver {
+    clarabel: ClarabelBackend,
+    settings: SolverSettings,
+    n_rows: usize,
+    p_sym: VarMatrix,
+    candidate_rows: Vec<f64>,
+    accepted: SolutionState,
+    warm: WarmStart,
+}
+
+impl QpSolver {
+    /// Sets up Clarabel for `n_rows` inequality rows and sizes every buffer.
+    /// Setup code: allocates; refuses invalid settings.
+    pub fn new(n_rows: usize, settings: &SolverSettings) -> Result<Self, QpSetupError> {
+        Ok(Self {
+            clarabel: ClarabelBackend::new(n_rows, settings)?,
+            settings: settings.clone(),
+            n_rows,
+            p_sym: VarMatrix::identity(),
+            candidate_rows: vec![0.0; n_rows],
+            accepted: SolutionState::new(n_rows),
+            warm: WarmStart::new(n_rows),
+        })
+    }
+
+    /// Number of inequality rows m this solver was built for.
+    pub fn n_rows(&self) -> usize {
+        self.n_rows
+    }
+
+    /// Solves `problem` into `x` (rad/s). `x` is meaningful only when the status
+    /// has a solution (Solved, or AlmostSolved after the residual check);
+    /// otherwise it is zero. Invalid data (non-finite, lb > ub, wrong row count)
+    /// gives `InvalidInput` without calling Clarabel. Hot path: no allocation
+    /// here (Clarabel's `solve()` makes its own), no panic.
+    pub fn solve(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
+        x.fill(0.0);
+        if !problem.is_valid(self.n_rows) {
+            return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
+        }
+        problem.symmetric_hessian_to(&mut self.p_sym);
+        let mut corrections = 0;
+        if self.settings.warm_start_enabled {
+            match self.warm.try_solve(problem, &self.p_sym, &self.accepted, &self.settings) {
+                WarmResult::Accepted { corrections, residuals } => {
+                    *x = self.warm.x;
+                    std::mem::swap(&mut self.accepted, &mut self.warm.candidate);
+                    return QpOutcome {
+                        status: QpStatus::Solved,
+                        path: if corrections == 0 { SolvePath::Warm } else { SolvePath::WarmCorrected },
+                        iterations: 0,
+                        corrections,
+                        stationarity_residual: residuals.stationarity,
+                        max_violation: residuals.max_violation,
+                    };
+                }
+                WarmResult::Refused { corrections: tried } => corrections = tried,
+            }
+        }
+        self.solve_clarabel(problem, x, corrections)
+    }
+
+    /// The Clarabel path: load in place, solve, check, take its active set.
+    fn solve_clarabel(&mut self, problem: &QpProblem, x: &mut VarVector, corrections: u32) -> QpOutcome {
+        if !self.clarabel.load(problem) {
+            return QpOutcome::failed(QpStatus::NumericalError, 0, corrections);
+        }
+        let (clarabel_status, iterations) = self.clarabel.solve();
+        let failed = |status| QpOutcome::failed(status, iterations, corrections);
+        let status = match clarabel_status {
+            SolverStatus::Solved => QpStatus::Solved,
+            SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return failed(QpStatus::Infeasible)
+            }
+            SolverStatus::MaxIterations | SolverStatus::MaxTime | SolverStatus::CallbackTerminated => {
+                return failed(QpStatus::IterationLimit)
+            }
+            // P is positive definite, so dual infeasibility is a numerical artefact.
+            SolverStatus::DualInfeasible
+            | SolverStatus::AlmostDualInfeasible
+            | SolverStatus::NumericalError
+            | SolverStatus::InsufficientProgress
+            | SolverStatus::Unsolved => return failed(QpStatus::NumericalError),
+        };
+
+        let m = self.n_rows;
+        let (z, s, x_c) = (self.clarabel.z(), self.clarabel.s(), self.clarabel.x());
+        if z.len() != m + 2 * N_VARS || s.len() != z.len() || x_c.len() != N_VARS {
+            return failed(QpStatus::NumericalError);
+        }
+        let (z_rows, z_bounds) = z.split_at(m);
+        let (z_upper, z_lower) = z_bounds.split_at(N_VARS);
+        let mut candidate = VarVector::zeros();
+        let mut lower = VarVector::zeros();
+        let mut upper = VarVector::zeros();
+        for j in 0..N_VARS {
+            candidate[j] = x_c.get(j).copied().unwrap_or(f64::NAN);
+            lower[j] = z_lower.get(j).copied().unwrap_or(f64::NAN).max(0.0);
+            upper[j] = z_upper.get(j).copied().unwrap_or(f64::NAN).max(0.0);
+        }
+        for (dst, src) in self.candidate_rows.iter_mut().zip(z_rows.iter()) {
+            *dst = src.max(0.0);
+        }
+        let finite = candidate.iter().chain(lower.iter()).chain(upper.iter()).all(|v| v.is_finite())
+            && self.candidate_rows.iter().all(|v| v.is_finite());
+        if !finite {
+            return failed(QpStatus::NumericalError);
+        }
+        let residuals = kkt_residuals(problem, &self.p_sym, &candidate, &self.candidate_rows, &lower, &upper);
+        if status == QpStatus::AlmostSolved {
+            let stationarity_limit = ALMOST_SOLVED_MAX_STATIONARITY_REL * (1.0 + problem.gradient.amax());
+            if residuals.max_violation > ALMOST_SOLVED_MAX_VIOLATION
+                || residuals.stationarity > stationarity_limit
+            {
+                return failed(QpStatus::NumericalError);
+            }
+        }
+
+        // Accepted: store the answer and take Clarabel's active set (z > s).
+        *x = candidate;
+        let accepted = &mut self.accepted;
+        accepted.lower = lower;
+        accepted.upper = upper;
+        for (dst, src) in accepted.row_multipliers.iter_mut().zip(self.candidate_rows.iter()) {
+            *dst = *src;
+        }
+        let (s_rows, s_bounds) = s.split_at(m);
+        let (s_upper, s_lower) = s_bounds.split_at(N_VARS);
+        for ((active, zi), si) in accepted.rows.iter_mut().zip(z_rows).zip(s_rows) {
+            *active = zi > si;
+        }
+        for (j, state) in accepted.bounds.iter_mut().enumerate() {
+            let (zl, sl) = (z_lower.get(j).copied().unwrap_or(0.0), s_lower.get(j).copied().unwrap_or(1.0));
+            let (zu, su) = (z_upper.get(j).copied().unwrap_or(0.0), s_upper.get(j).copied().unwrap_or(1.0));
+            *state = match (zl > sl, zu > su) {
+                (true, true) if zu > zl => BoundState::Upper,
+                (true, _) => BoundState::Lower,
+                (false, true) => BoundState::Upper,
+                (false, false) => BoundState::Free,
+            };
+        }
+        QpOutcome {
+            status,
+            path: SolvePath::Clarabel,
+            iterations,
+            corrections,
+            stationarity_residual: residuals.stationarity,
+            max_violation: residuals.max_violation,
+        }
+    }
+
+    /// Row multipliers λ ≥ 0 of the last accepted solution (m).
+    pub fn row_multipliers(&self) -> &[f64] {
+        &self.accepted.row_multipliers
+    }
+
+    /// Lower-bound multipliers μ_lb ≥ 0 of the last accepted solution.
+    pub fn lower_multipliers(&self) -> &VarVector {
+        &self.accepted.lower
+    }
+
+    /// Upper-bound multipliers μ_ub ≥ 0 of the last accepted solution.
+    pub fn upper_multipliers(&self) -> &VarVector {
+        &self.accepted.upper
+    }
+
+    /// Rows active in the last accepted solution (the next warm start), m entries.
+    pub fn active_rows(&self) -> &[bool] {
+        &self.accepted.rows
+    }
+
+    /// Bounds active in the last accepted solution (the next warm start).
+    pub fn active_bounds(&self) -> &[BoundState; N_VARS] {
+        &self.accepted.bounds
+    }
+
+    /// Turns the warm path on or off (off: Clarabel every tick, for benchmarks and
+    /// the differential test).
+    pub fn set_warm_start_enabled(&mut self, on: bool) {
+        self.settings.warm_start_enabled = on;
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,212 @@
+//! Seeded random QPs shaped like the controller's, for tests and benches.
+//!
+//! Not used by the tick. A sequence drifts slowly from tick to tick (so the warm
+//! start is exercised) and jumps now and then (new targets, pairs entering or
+//! leaving the influence distance, a fresh problem):
+//! - P = AᵀA + εI with A 24 × 12 (weighted task Jacobians), ε log-uniform in
+//!   [1e-6, 1e-2] (the Tikhonov term), g = −Aᵀb;
+//! - rows are velocity dampers `C_i x ≥ −(d − d_s)/(d_i − d_s)` with a distance
+//!   d per row; a row whose d is beyond d_i is disabled; half the rows involve
+//!   one leg only (6 nonzero coefficients);
+//! - bounds lb < 0 < ub mostly, sometimes a pinned joint (lb = ub) or a joint
+//!   pushed back into its limits (0 < lb ≤ ub);
+//! - every right-hand side is clipped so that the box-clamped origin is
+//!   feasible: the problems are always feasible.
+
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+
+use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+
+/// Rows of the task matrix A in P = AᵀA + εI.
+pub const TASK_ROWS: usize = 24;
+
+/// Security distance d_s (m) of the generated dampers.
+const D_S_M: f64 = 0.010;
+/// Influence distance d_i (m) of the generated dampers.
+const D_I_M: f64 = 0.050;
+
+/// SplitMix64: small, fast, seedable; good enough for test data.
+#[derive(Clone, Debug)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator from `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// Next raw 64-bit value.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * unit
+    }
+
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = self.uniform(f64::MIN_POSITIVE, 1.0);
+        let u2 = self.uniform(0.0, 1.0);
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
+    /// True with probability `p`.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.uniform(0.0, 1.0) < p
+    }
+
+    /// Uniform integer in `lo..=hi`.
+    pub fn range(&mut self, lo: usize, hi: usize) -> usize {
+        lo + (self.next_u64() % ((hi - lo + 1) as u64)) as usize
+    }
+}
+
+/// A drifting sequence of random QPs with a fixed row count.
+#[derive(Clone, Debug)]
+pub struct RandomQpSequence {
+    rng: SplitMix64,
+    task: SMatrix<f64, TASK_ROWS, N_VARS>,
+    target: SVector<f64, TASK_ROWS>,
+    tikhonov: f64,
+    rows: DMatrix<f64>,
+    distance_m: DVector<f64>,
+    lower: VarVector,
+    upper: VarVector,
+    /// Probability per step of a jump (new target, rows re-drawn, or a fresh problem).
+    pub jump_probability: f64,
+}
+
+impl RandomQpSequence {
+    /// A sequence of problems with `n_rows` rows from `seed`.
+    pub fn new(seed: u64, n_rows: usize) -> Self {
+        let mut sequence = Self {
+            rng: SplitMix64::new(seed),
+            task: SMatrix::zeros(),
+            target: SVector::zeros(),
+            tikhonov: 1e-3,
+            rows: DMatrix::zeros(n_rows, N_VARS),
+            distance_m: DVector::zeros(n_rows),
+            lower: VarVector::zeros(),
+            upper: VarVector::zeros(),
+            jump_probability: 0.02,
+        };
+        sequence.reset();
+        sequence
+    }
+
+    /// Number of rows.
+    pub fn n_rows(&self) -> usize {
+        self.distance_m.len()
+    }
+
+    /// Draws a fresh problem.
+    pub fn reset(&mut self) {
+        let rng = &mut self.rng;
+        self.task = SMatrix::from_fn(|_, _| 0.3 * rng.normal());
+        self.target = SVector::from_fn(|_, _| 0.5 * rng.normal());
+        self.tikhonov = 10f64.powf(rng.uniform(-6.0, -2.0));
+        for i in 0..self.n_rows() {
+            self.redraw_row(i);
+        }
+        for j in 0..N_VARS {
+            self.redraw_bounds(j);
+        }
+    }
+
+    fn redraw_row(&mut self, i: usize) {
+        let one_leg = self.rng.chance(0.5);
+        let leg = self.rng.range(0, 1);
+        for j in 0..N_VARS {
+            let used = !one_leg || j / 6 == leg;
+            self.rows[(i, j)] = if used { 0.3 * self.rng.normal() } else { 0.0 };
+        }
+        self.distance_m[i] = self.rng.uniform(0.0, 1.4 * D_I_M);
+    }
+
+    fn redraw_bounds(&mut self, j: usize) {
+        let kind = self.rng.uniform(0.0, 1.0);
+        if kind < 0.02 {
+            let v = self.rng.uniform(-0.5, 0.5);
+            (self.lower[j], self.upper[j]) = (v, v);
+        } else if kind < 0.07 {
+            self.lower[j] = self.rng.uniform(0.0, 0.5);
+            self.upper[j] = self.lower[j] + self.rng.uniform(0.0, 2.0);
+        } else {
+            self.lower[j] = -self.rng.uniform(0.05, 4.0);
+            self.upper[j] = self.rng.uniform(0.05, 4.0);
+        }
+    }
+
+    /// Moves to the next problem: a small drift, or with `jump_probability` a jump.
+    pub fn step(&mut self) {
+        if self.rng.chance(self.jump_probability) {
+            match self.rng.range(0, 3) {
+                0 => {
+                    let rng = &mut self.rng;
+                    self.target = SVector::from_fn(|_, _| 0.5 * rng.normal());
+                }
+                1 => {
+                    let i = self.rng.range(0, self.n_rows().saturating_sub(1));
+                    if i < self.n_rows() {
+                        self.redraw_row(i);
+                    }
+                }
+                2 => {
+                    let j = self.rng.range(0, N_VARS - 1);
+                    self.redraw_bounds(j);
+                }
+                _ => self.reset(),
+            }
+            return;
+        }
+        let rng = &mut self.rng;
+        self.task.apply(|v| *v += 0.002 * rng.normal());
+        self.target.apply(|v| *v += 0.01 * rng.normal());
+        for v in self.rows.iter_mut() {
+            if *v != 0.0 {
+                *v += 0.002 * rng.normal();
+            }
+        }
+        self.distance_m.apply(|d| *d = (*d + 0.0005 * rng.normal()).clamp(-0.005, 1.4 * D_I_M));
+        for j in 0..N_VARS {
+            if self.lower[j] < self.upper[j] {
+                self.lower[j] += 0.005 * rng.normal();
+                self.upper[j] += 0.005 * rng.normal();
+                if self.lower[j] > self.upper[j] {
+                    std::mem::swap(&mut self.lower[j], &mut self.upper[j]);
+                }
+            }
+        }
+    }
+
+    /// Writes the current problem into `problem` (same row count) in place.
+    pub fn fill(&self, problem: &mut QpProblem) {
+        let hessian: VarMatrix = self.task.transpose() * self.task + VarMatrix::identity() * self.tikhonov;
+        problem.hessian = hessian;
+        problem.gradient = -(self.task.transpose() * self.target);
+        problem.lower = self.lower;
+        problem.upper = self.upper;
+        let origin = VarVector::from_fn(|j, _| 0.0_f64.clamp(self.lower[j], self.upper[j]));
+        for i in 0..self.n_rows().min(problem.n_rows()) {
+            let d = self.distance_m[i];
+            if d >= D_I_M {
+                problem.disable_row(i);
+                continue;
+            }
+            let mut at_origin = 0.0;
+            for j in 0..N_VARS {
+                problem.rows[(i, j)] = self.rows[(i, j)];
+                at_origin += self.rows[(i, j)] * origin[j];
+            }
+            let damper = -(d - D_S_M) / (D_I_M - D_S_M);
+            problem.rows_rhs[i] = damper.min(at_origin);
+        }
+    }
+}

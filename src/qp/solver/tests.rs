@@ -1,0 +1,240 @@
+//! Unit and property tests of the solver layer.
+
+use proptest::prelude::*;
+
+use super::random::{RandomQpSequence, SplitMix64};
+use super::*;
+
+/// Clarabel-only settings at the config's tolerances.
+fn clarabel_only() -> SolverSettings {
+    SolverSettings { warm_start_enabled: false, ..SolverSettings::default() }
+}
+
+/// A random feasible QP: P = AᵀA + εI, rows tight or slack at a point x0 in the box.
+fn random_feasible(seed: u64, n_rows: usize) -> QpProblem {
+    let mut rng = SplitMix64::new(seed);
+    let mut problem = QpProblem::new(n_rows);
+    let a = nalgebra::SMatrix::<f64, 24, 12>::from_fn(|_, _| rng.normal());
+    problem.hessian = a.transpose() * a + VarMatrix::identity() * 10f64.powf(rng.uniform(-6.0, -1.0));
+    problem.gradient = VarVector::from_fn(|_, _| 3.0 * rng.normal());
+    problem.lower = VarVector::from_fn(|_, _| -rng.uniform(0.1, 2.0));
+    problem.upper = VarVector::from_fn(|_, _| rng.uniform(0.1, 2.0));
+    let x0 = VarVector::from_fn(|j, _| rng.uniform(problem.lower[j], problem.upper[j]));
+    for i in 0..n_rows {
+        if rng.chance(0.2) {
+            continue; // stays disabled
+        }
+        let mut cx = 0.0;
+        for j in 0..N_VARS {
+            let v = rng.normal();
+            problem.rows[(i, j)] = v;
+            cx += v * x0[j];
+        }
+        problem.rows_rhs[i] = cx - if rng.chance(0.3) { 0.0 } else { rng.uniform(0.0, 1.0) };
+    }
+    problem
+}
+
+fn objective(problem: &QpProblem, x: &VarVector) -> f64 {
+    let mut p = VarMatrix::zeros();
+    problem.symmetric_hessian_to(&mut p);
+    0.5 * x.dot(&(p * x)) + problem.gradient.dot(x)
+}
+
+/// Checks the KKT conditions of the solver's answer and multipliers.
+fn assert_kkt(solver: &QpSolver, problem: &QpProblem, x: &VarVector, tol: f64) -> Result<(), TestCaseError> {
+    let mut p = VarMatrix::zeros();
+    problem.symmetric_hessian_to(&mut p);
+    let r = kkt_residuals(
+        problem,
+        &p,
+        x,
+        solver.row_multipliers(),
+        solver.lower_multipliers(),
+        solver.upper_multipliers(),
+    );
+    let scale = 1.0 + problem.gradient.amax();
+    prop_assert!(r.max_violation <= 1e-6, "violation {}", r.max_violation);
+    prop_assert!(r.stationarity <= tol * scale, "stationarity {}", r.stationarity);
+    prop_assert!(r.complementarity <= tol * scale, "complementarity {}", r.complementarity);
+    prop_assert!(r.min_multiplier >= 0.0, "negative multiplier {}", r.min_multiplier);
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn clarabel_solutions_meet_kkt(seed in any::<u64>(), n_rows in 1usize..32) {
+        let problem = random_feasible(seed, n_rows);
+        let mut solver = QpSolver::new(n_rows, &clarabel_only()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut x = VarVector::zeros();
+        let outcome = solver.solve(&problem, &mut x);
+        prop_assert_eq!(outcome.status, QpStatus::Solved);
+        prop_assert_eq!(outcome.path, SolvePath::Clarabel);
+        assert_kkt(&solver, &problem, &x, 1e-6)?;
+    }
+
+    #[test]
+    fn warm_solutions_meet_kkt_and_match_clarabel(seed in any::<u64>(), n_rows in 1usize..32) {
+        let mut warm = QpSolver::new(n_rows, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut cold = QpSolver::new(n_rows, &clarabel_only()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut sequence = RandomQpSequence::new(seed, n_rows);
+        let mut problem = QpProblem::new(n_rows);
+        let (mut x_warm, mut x_cold) = (VarVector::zeros(), VarVector::zeros());
+        for _ in 0..20 {
+            sequence.fill(&mut problem);
+            let outcome = warm.solve(&problem, &mut x_warm);
+            let reference = cold.solve(&problem, &mut x_cold);
+            prop_assert!(outcome.status.has_solution());
+            prop_assert!(reference.status.has_solution());
+            assert_kkt(&warm, &problem, &x_warm, 1e-6)?;
+            prop_assert!((x_warm - x_cold).amax() <= 1e-4, "warm {:?} vs Clarabel: {}", outcome.path, (x_warm - x_cold).amax());
+            sequence.step();
+        }
+    }
+
+    #[test]
+    fn resolving_the_same_problem_takes_the_warm_path(seed in any::<u64>(), n_rows in 1usize..32) {
+        let problem = random_feasible(seed, n_rows);
+        let mut solver = QpSolver::new(n_rows, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let (mut first, mut second) = (VarVector::zeros(), VarVector::zeros());
+        let a = solver.solve(&problem, &mut first);
+        let b = solver.solve(&problem, &mut second);
+        prop_assert!(a.status.has_solution());
+        prop_assert_eq!(b.status, QpStatus::Solved);
+        prop_assert_eq!(b.path, SolvePath::Warm);
+        prop_assert!((first - second).amax() <= 1e-6);
+        // Clarabel's answer may be infeasible by its tolerance, so its objective is
+        // only an upper bound up to that: compare with a relative slack.
+        let f_first = objective(&problem, &first);
+        prop_assert!(objective(&problem, &second) <= f_first + 1e-6 * (1.0 + f_first.abs()));
+    }
+
+    #[test]
+    fn duplicated_active_rows_give_no_nan(seed in any::<u64>()) {
+        // Every row appears three times: the active set is degenerate.
+        let base = random_feasible(seed, 4);
+        let mut problem = QpProblem::new(12);
+        problem.hessian = base.hessian;
+        problem.gradient = base.gradient;
+        problem.lower = base.lower;
+        problem.upper = base.upper;
+        for i in 0..12 {
+            problem.rows.row_mut(i).copy_from(&base.rows.row(i % 4));
+            problem.rows_rhs[i] = base.rows_rhs[i % 4];
+        }
+        let mut solver = QpSolver::new(12, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut x = VarVector::zeros();
+        for _ in 0..3 {
+            let outcome = solver.solve(&problem, &mut x);
+            prop_assert!(x.iter().all(|v| v.is_finite()));
+            prop_assert!(outcome.stationarity_residual.is_finite() && outcome.max_violation.is_finite());
+            prop_assert!(solver.row_multipliers().iter().all(|v| v.is_finite() && *v >= 0.0));
+            prop_assert!(outcome.status.has_solution());
+            assert_kkt(&solver, &problem, &x, 1e-6)?;
+        }
+    }
+}
+
+#[test]
+fn infeasible_problem_reports_infeasible_and_zero() {
+    let mut problem = QpProblem::new(2);
+    problem.gradient = VarVector::from_element(1.0);
+    // x0 ≥ 0.5 and −x0 ≥ 0.5 cannot both hold.
+    problem.rows[(0, 0)] = 1.0;
+    problem.rows_rhs[0] = 0.5;
+    problem.rows[(1, 0)] = -1.0;
+    problem.rows_rhs[1] = 0.5;
+    for settings in [clarabel_only(), SolverSettings::default()] {
+        let mut solver = QpSolver::new(2, &settings).expect("setup");
+        let mut x = VarVector::from_element(7.0);
+        let outcome = solver.solve(&problem, &mut x);
+        assert_eq!(outcome.status, QpStatus::Infeasible);
+        assert_eq!(outcome.path, SolvePath::Failed);
+        assert_eq!(x, VarVector::zeros());
+    }
+}
+
+#[test]
+fn row_beyond_bounds_is_infeasible() {
+    let mut problem = QpProblem::new(1);
+    problem.rows[(0, 3)] = 1.0;
+    problem.rows_rhs[0] = 2.0; // x3 ≥ 2 but ub = 1
+    let mut solver = QpSolver::new(1, &SolverSettings::default()).expect("setup");
+    let mut x = VarVector::zeros();
+    assert_eq!(solver.solve(&problem, &mut x).status, QpStatus::Infeasible);
+    assert_eq!(x, VarVector::zeros());
+}
+
+#[test]
+fn non_finite_or_inconsistent_data_is_invalid_input() {
+    let base = random_feasible(7, 5);
+    let mut solver = QpSolver::new(5, &SolverSettings::default()).expect("setup");
+    let mut x = VarVector::zeros();
+    let cases: [fn(&mut QpProblem); 7] = [
+        |p| p.hessian[(0, 3)] = f64::NAN,
+        |p| p.gradient[5] = f64::INFINITY,
+        |p| p.rows[(2, 7)] = f64::NAN,
+        |p| p.rows_rhs[4] = f64::NEG_INFINITY,
+        |p| p.lower[1] = f64::NEG_INFINITY,
+        |p| p.upper[11] = f64::NAN,
+        |p| (p.lower[2], p.upper[2]) = (1.0, 0.5),
+    ];
+    for corrupt in cases {
+        let mut problem = base.clone();
+        corrupt(&mut problem);
+        x.fill(3.0);
+        let outcome = solver.solve(&problem, &mut x);
+        assert_eq!(outcome.status, QpStatus::InvalidInput);
+        assert_eq!(x, VarVector::zeros());
+    }
+    // A problem with another row count is refused too.
+    assert_eq!(solver.solve(&random_feasible(7, 6), &mut x).status, QpStatus::InvalidInput);
+    // And the solver still works afterwards.
+    assert!(solver.solve(&base, &mut x).status.has_solution());
+}
+
+#[test]
+fn in_place_updates_match_a_fresh_solver() {
+    let n_rows = 31;
+    let mut reused = QpSolver::new(n_rows, &clarabel_only()).expect("setup");
+    let mut sequence = RandomQpSequence::new(42, n_rows);
+    sequence.jump_probability = 0.1;
+    let mut problem = QpProblem::new(n_rows);
+    let (mut x_reused, mut x_fresh) = (VarVector::zeros(), VarVector::zeros());
+    let mut identical = 0;
+    for _ in 0..1000 {
+        sequence.fill(&mut problem);
+        let a = reused.solve(&problem, &mut x_reused);
+        let mut fresh = QpSolver::new(n_rows, &clarabel_only()).expect("setup");
+        let b = fresh.solve(&problem, &mut x_fresh);
+        assert_eq!(a.status, b.status);
+        assert_eq!(a.iterations, b.iterations);
+        assert!((x_reused - x_fresh).amax() <= 1e-12, "diff {}", (x_reused - x_fresh).amax());
+        identical += usize::from(x_reused == x_fresh);
+        sequence.step();
+    }
+    // With equilibration off, Clarabel's answer depends only on the loaded data.
+    assert_eq!(identical, 1000);
+}
+
+#[test]
+fn pinned_variables_stay_on_their_value() {
+    let mut problem = random_feasible(11, 8);
+    for j in [0, 5, 9] {
+        problem.lower[j] = 0.25;
+        problem.upper[j] = 0.25;
+    }
+    let mut solver = QpSolver::new(8, &SolverSettings::default()).expect("setup");
+    let mut x = VarVector::zeros();
+    for _ in 0..2 {
+        let outcome = solver.solve(&problem, &mut x);
+        assert!(outcome.status.has_solution(), "{outcome:?}");
+        for j in [0, 5, 9] {
+            assert!((x[j] - 0.25).abs() <= 1e-7);
+        }
+    }
+}
+
+

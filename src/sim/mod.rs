@@ -1,0 +1,8 @@
+//! The kinematic plant: a stand-in for the robot that integrates the commanded
+//! joints (perfect tracking or a first-order lag) and gives the floating base by
+//! anchoring the support sole in the world, switching the anchor at touchdown.
+//! Used in-process by the scenario runner and over IPC by `sidestep fake-hw`.
+
+mod plant;
+
+pub use plant::{KinematicPlant, PlantSettings, Tracking};

@@ -1,0 +1,97 @@
+//! The shipped config loads; broken configs are refused with every problem, each
+//! naming the file, the key and the reason.
+
+use std::path::{Path, PathBuf};
+
+use sidestep::config::{default_config_path, load_controller_config};
+
+/// Writes `text` as a config next to a copy of the URDF in a fresh temp dir.
+fn write_config(tag: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sidestep-config-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/coman.urdf");
+    std::fs::copy(urdf, dir.join("coman.urdf")).unwrap();
+    let path = dir.join("coman.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn shipped() -> String {
+    std::fs::read_to_string(default_config_path()).unwrap()
+}
+
+#[test]
+fn shipped_config_loads() {
+    let loaded = load_controller_config(&default_config_path()).unwrap();
+    assert_eq!(loaded.config.segments.len(), 8);
+    assert_eq!(loaded.config.collision.pairs.len(), 7);
+}
+
+#[test]
+fn every_semantic_problem_is_reported_at_once() {
+    let text = shipped()
+        .replace("d_s_m = 0.010", "d_s_m = 0.060")
+        .replace("a_previous = 0.3", "a_previous = 0.4")
+        .replace("radius_m = 0.045", "radius_m = -0.045")
+        .replace("\"LKneeSag\"", "\"LKneeSagg\"");
+    let path = write_config("semantic", &text);
+    let err = load_controller_config(&path).unwrap_err();
+    let shown = err.to_string();
+    assert_eq!(err.file, path);
+    let keys: Vec<&str> = err.problems.iter().map(|p| p.key.as_str()).collect();
+    // The unknown joint stops the model, so segment checks can't run; the rest all show.
+    assert!(keys.contains(&"robot.legs[0].joints[3]"), "{shown}");
+    assert!(keys.contains(&"velocity_damper.d_s_m"), "{shown}");
+    assert!(keys.contains(&"joint_tasks"), "{shown}");
+    assert!(shown.contains("LKneeSagg"), "{shown}");
+    assert!(shown.contains(&path.display().to_string()), "{shown}");
+}
+
+#[test]
+fn segment_problems_are_reported_with_their_index() {
+    let text = shipped()
+        .replace("radius_m = 0.045", "radius_m = -0.045")
+        .replace("link = \"LLowLeg\"", "link = \"RLowLeg\"")
+        .replace("kind = \"round_box\"", "kind = \"sphere\"");
+    let path = write_config("segments", &text);
+    let err = load_controller_config(&path).unwrap_err();
+    let shown = err.to_string();
+    let has = |key: &str, word: &str| {
+        err.problems
+            .iter()
+            .any(|p| p.key == key && p.reason.contains(word))
+    };
+    assert!(has("segments[0].radius_m", "radius"), "{shown}");
+    assert!(has("segments[4].radius_m", "radius"), "{shown}");
+    assert!(has("segments[1].link", "not on the left leg"), "{shown}");
+    assert!(has("segments[3].kind", "sphere"), "{shown}");
+}
+
+#[test]
+fn every_unknown_key_is_reported() {
+    let text = shipped()
+        .replace("xi_m_s = 1.0", "xi_m_s = 1.0\nzeta = 2")
+        .replace("w_cart = 1.0", "w_kart = 1.0");
+    let path = write_config("unknown", &text);
+    let err = load_controller_config(&path).unwrap_err();
+    let keys: Vec<&str> = err.problems.iter().map(|p| p.key.as_str()).collect();
+    assert_eq!(keys, vec!["velocity_damper.zeta", "cartesian.w_kart"], "{err}");
+    assert!(err.problems[1].reason.contains("w_cart"), "{err}");
+}
+
+#[test]
+fn a_missing_key_and_a_wrong_type_name_their_key() {
+    let path = write_config("missing", &shipped().replace("max_iter = 50\n", ""));
+    let err = load_controller_config(&path).unwrap_err();
+    assert!(err.to_string().contains("max_iter"), "{err}");
+    let path = write_config("type", &shipped().replace("period_s = 0.005", "period_s = \"fast\""));
+    let err = load_controller_config(&path).unwrap_err();
+    assert!(err.problems[0].key.contains("period_s"), "{err}");
+}
+
+#[test]
+fn a_missing_urdf_is_named() {
+    let path = write_config("urdf", &shipped().replace("urdf = \"coman.urdf\"", "urdf = \"nope.urdf\""));
+    let err = load_controller_config(&path).unwrap_err();
+    assert_eq!(err.problems[0].key, "robot.urdf", "{err}");
+}

@@ -1,0 +1,113 @@
+//! Heap allocations per `QpSolver::solve`, counted by a global allocator.
+//!
+//! The solver layer itself allocates nothing per solve. Clarabel 0.11.1's
+//! `solve()` allocates in its internal timers; that number is stated here
+//! (`CLARABEL_ALLOCATIONS_PER_SOLVE`) and checked exactly, so a change in either
+//! shows up. The warm path must allocate nothing at all.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use sidestep::qp::solver::random::RandomQpSequence;
+use sidestep::qp::{QpProblem, QpSolver, SolvePath, SolverSettings, VarVector};
+
+/// Heap allocations Clarabel 0.11.1 makes inside one `solve()` (its timers).
+const CLARABEL_ALLOCATIONS_PER_SOLVE: usize = 1;
+
+struct CountingAllocator;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+static BYTES: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn note(size: usize) {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        BYTES.fetch_add(size, Ordering::Relaxed);
+    }
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note(layout.size());
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note(layout.size());
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note(new_size);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+/// Allocations (count, bytes) made on this thread while `f` runs.
+fn counted<R>(f: impl FnOnce() -> R) -> (R, usize, usize) {
+    let (a0, b0) = (ALLOCATIONS.load(Ordering::Relaxed), BYTES.load(Ordering::Relaxed));
+    COUNTING.with(|c| c.set(true));
+    let r = f();
+    COUNTING.with(|c| c.set(false));
+    let (a1, b1) = (ALLOCATIONS.load(Ordering::Relaxed), BYTES.load(Ordering::Relaxed));
+    (r, a1 - a0, b1 - b0)
+}
+
+/// Runs 1000 drifting problems with 31 rows; returns (path, allocations, bytes) per solve.
+fn run(warm: bool) -> Vec<(SolvePath, usize, usize)> {
+    let n_rows = 31;
+    let settings = SolverSettings { warm_start_enabled: warm, ..SolverSettings::default() };
+    let mut solver = QpSolver::new(n_rows, &settings).expect("setup");
+    let mut sequence = RandomQpSequence::new(5, n_rows);
+    let mut problem = QpProblem::new(n_rows);
+    let mut x = VarVector::zeros();
+    let mut log = Vec::with_capacity(1000);
+    for _ in 0..1000 {
+        sequence.fill(&mut problem);
+        let (outcome, allocations, bytes) = counted(|| solver.solve(&problem, &mut x));
+        if allocations != 1 { println!("DBG {} {:?} allocs {allocations} bytes {bytes}", log.len(), outcome); }
+        log.push((outcome.path, allocations, bytes));
+        sequence.step();
+    }
+    log
+}
+
+#[test]
+fn clarabel_path_allocates_only_inside_clarabel() {
+    let log = run(false);
+    let bytes: Vec<usize> = log.iter().map(|e| e.2).collect();
+    println!(
+        "Clarabel path: allocations per solve {:?}, bytes per solve min {} max {}",
+        log.iter().map(|e| e.1).collect::<std::collections::BTreeSet<_>>(),
+        bytes.iter().min().copied().unwrap_or(0),
+        bytes.iter().max().copied().unwrap_or(0)
+    );
+    for (path, allocations, _) in &log {
+        assert_eq!(*path, SolvePath::Clarabel);
+        assert_eq!(*allocations, CLARABEL_ALLOCATIONS_PER_SOLVE);
+    }
+}
+
+#[test]
+fn warm_path_allocates_nothing() {
+    let log = run(true);
+    let warm = log.iter().filter(|e| matches!(e.0, SolvePath::Warm | SolvePath::WarmCorrected)).count();
+    println!("warm path taken on {warm} of {} solves", log.len());
+    assert!(warm > log.len() / 2, "the warm path should carry most drifting solves");
+    for (path, allocations, _) in &log {
+        let expected = match path {
+            SolvePath::Warm | SolvePath::WarmCorrected => 0,
+            SolvePath::Clarabel | SolvePath::Failed => CLARABEL_ALLOCATIONS_PER_SOLVE,
+        };
+        assert_eq!(*allocations, expected, "{path:?}");
+    }
+}
