@@ -104,12 +104,12 @@ impl Scene {
         let right_poses = leg_poses(-1.0);
         let pelvis_T_support_sole = right_poses.pelvis_T_foot * Isometry3::translation(0.0, 0.0, -0.09);
         let half = Vector3::from(BAR_HALF_EXTENTS_M);
-        // Bars standing on the floor ahead of and beside the support foot, on the swing
-        // side, some within the influence distance, slightly yawed.
+        // Bars standing on the floor ahead of the swing foot and beside it, from 1 cm
+        // (within the influence distance) outwards, slightly yawed.
         let obstacles = (0..max_obstacles)
             .map(|j| {
-                let x_m = 0.08 + 0.025 * (j % 6) as f64;
-                let y_m = 0.10 + 0.015 * (j / 6) as f64;
+                let x_m = 0.10 + 0.03 * (j % 6) as f64;
+                let y_m = 0.1452 + 0.04 * ((j / 6) as f64 - 1.0);
                 let frame_T_box = Isometry3::from_parts(
                     Translation3::new(x_m, y_m, BAR_HALF_EXTENTS_M[2]),
                     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.1 * j as f64),
@@ -252,5 +252,7 @@ fn tmp_run_under_libtest() {
     for g in out.iter().take(10) { eprintln!("d = {:.4} n = {:?}", g.distance_m, g.normal_pelvis.as_slice()); }
     for g in out.iter().skip(7).step_by(3) { eprintln!("foot-obstacle d = {:.4}", g.distance_m); }
     eprintln!("degenerate {degenerate}");
-    benches();
+    let mut c = Criterion::default().sample_size(50).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    bench_pair_kinds(&mut c);
+    bench_pair_counts(&mut c);
 }

@@ -93,6 +93,7 @@ fn publish_and_receive_latest_do_not_allocate() {
     let mut received = 0u64;
     let mut faults = 0u64;
     let mut last_seq = 0u64;
+    let started = std::time::Instant::now();
     COUNTING.store(true, Ordering::SeqCst);
     for seq in 1..=ROUNDS {
         sample.seq = seq;
@@ -112,11 +113,14 @@ fn publish_and_receive_latest_do_not_allocate() {
         }
     }
     COUNTING.store(false, Ordering::SeqCst);
+    let elapsed = started.elapsed();
     let allocations = ALLOCATIONS.load(Ordering::SeqCst);
     let deallocations = DEALLOCATIONS.load(Ordering::SeqCst);
     println!(
         "{ROUNDS} rounds of publish + receive_latest: {allocations} allocations, \
-         {deallocations} deallocations, {received} received, {faults} faults"
+         {deallocations} deallocations, {received} received, {faults} faults, \
+         {:.2} µs per round (information only)",
+        elapsed.as_secs_f64() * 1e6 / ROUNDS as f64
     );
 
     assert_eq!(faults, 0);

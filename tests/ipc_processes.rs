@@ -207,6 +207,14 @@ fn subscriber_in_another_process_reads_only_the_newest_sample() {
         node.node_id().to_string(),
     ];
 
+    // The needles do find live files (so an empty result below means gone).
+    for needle in &needles {
+        assert!(
+            !leftovers(std::slice::from_ref(needle)).is_empty(),
+            "{needle}"
+        );
+    }
+
     let mut probe = ProbeProcess::spawn(&prefix, 100);
     needles.extend([probe.node_id.clone(), probe.port_id.clone()]);
     probe.expect_line("SENT 100");
@@ -220,6 +228,9 @@ fn subscriber_in_another_process_reads_only_the_newest_sample() {
 
     let probe_files = [probe.node_id.clone(), probe.port_id.clone()];
     probe.stop_with(libc::SIGTERM);
+    // The connection file is shared with our subscriber, which lets go of
+    // it when it next looks at its connections.
+    assert!(!sub.receive_latest(&mut out).unwrap());
     let left = leftovers(&probe_files);
     assert!(left.is_empty(), "probe left {left:?}");
 

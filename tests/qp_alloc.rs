@@ -7,7 +7,6 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use sidestep::qp::solver::random::RandomQpSequence;
 use sidestep::qp::{QpProblem, QpSolver, SolvePath, SolverSettings, VarVector};
@@ -17,17 +16,17 @@ const CLARABEL_ALLOCATIONS_PER_SOLVE: usize = 1;
 
 struct CountingAllocator;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-static BYTES: AtomicUsize = AtomicUsize::new(0);
-
+// Per thread, so tests running in parallel do not see each other's allocations.
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    static BYTES: Cell<usize> = const { Cell::new(0) };
 }
 
 fn note(size: usize) {
     if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        BYTES.fetch_add(size, Ordering::Relaxed);
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
+        BYTES.with(|b| b.set(b.get() + size));
     }
 }
 
@@ -54,11 +53,11 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// Allocations (count, bytes) made on this thread while `f` runs.
 fn counted<R>(f: impl FnOnce() -> R) -> (R, usize, usize) {
-    let (a0, b0) = (ALLOCATIONS.load(Ordering::Relaxed), BYTES.load(Ordering::Relaxed));
+    let (a0, b0) = (ALLOCATIONS.with(Cell::get), BYTES.with(Cell::get));
     COUNTING.with(|c| c.set(true));
     let r = f();
     COUNTING.with(|c| c.set(false));
-    let (a1, b1) = (ALLOCATIONS.load(Ordering::Relaxed), BYTES.load(Ordering::Relaxed));
+    let (a1, b1) = (ALLOCATIONS.with(Cell::get), BYTES.with(Cell::get));
     (r, a1 - a0, b1 - b0)
 }
 
@@ -74,7 +73,6 @@ fn run(warm: bool) -> Vec<(SolvePath, usize, usize)> {
     for _ in 0..1000 {
         sequence.fill(&mut problem);
         let (outcome, allocations, bytes) = counted(|| solver.solve(&problem, &mut x));
-        if allocations != 1 { println!("DBG {} {:?} allocs {allocations} bytes {bytes}", log.len(), outcome); }
         log.push((outcome.path, allocations, bytes));
         sequence.step();
     }

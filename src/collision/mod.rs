@@ -20,6 +20,7 @@
 
 mod pair;
 mod penetration;
+mod segment_box;
 mod velocity_damper;
 mod volume;
 

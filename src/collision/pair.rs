@@ -2,8 +2,9 @@
 //!
 //! A swept-sphere volume is its core ⊕ a ball, so the signed distance of two volumes is the
 //! signed distance of their cores minus both radii, exactly. The cores are polytopes:
-//! - separated cores: parry's closed-form segment–segment query, or parry's GJK on support
-//!   maps (segment/box, box/box), both exact for polytopes and allocation-free;
+//! - separated cores: parry's closed-form segment–segment query, the closed form of
+//!   `segment_box.rs`, or parry's GJK on support maps for box–box (exact for polytopes,
+//!   allocation-free);
 //! - touching or overlapping cores: the separating-axis test of `penetration.rs` gives the
 //!   exact depth and direction, and a GJK query on the cores backed off along that
 //!   direction gives the witness points (parry's EPA would allocate).
@@ -18,6 +19,7 @@ use parry3d_f64::query::gjk::{GJKResult, VoronoiSimplex};
 use parry3d_f64::shape::SupportMap;
 
 use super::penetration::{best_separating_axis, support_points};
+use super::segment_box::closest_points_segment_box;
 use super::volume::{from_pvector, to_pvector, CollisionVolume, Core};
 
 /// Core distances (m) at or below this are checked for overlap by the separating-axis test.
@@ -165,17 +167,32 @@ fn closest_points(
     core2: &Core,
     core1_T_core2: &Isometry3<f64>,
 ) -> Option<(Vector3<f64>, Vector3<f64>)> {
-    let pos12 = to_pose(core1_T_core2);
     match (core1, core2) {
         (Core::Segment { parry: s1, .. }, Core::Segment { parry: s2, .. }) => {
+            let pos12 = to_pose(core1_T_core2);
             let s2_1 = s2.transformed(&pos12);
             let (loc1, loc2) =
                 closest_points_segment_segment_with_locations_nD((&s1.a, &s1.b), (&s2_1.a, &s2_1.b));
             Some((from_pvector(s1.point_at(&loc1)), from_pvector(s2_1.point_at(&loc2))))
         }
-        (Core::Segment { parry: s1, .. }, Core::Cuboid { parry: c2, .. }) => gjk(&pos12, s1, c2),
-        (Core::Cuboid { parry: c1, .. }, Core::Segment { parry: s2, .. }) => gjk(&pos12, c1, s2),
-        (Core::Cuboid { parry: c1, .. }, Core::Cuboid { parry: c2, .. }) => gjk(&pos12, c1, c2),
+        (Core::Segment { half_m, .. }, Core::Cuboid { half_extents_m, .. }) => {
+            let a = core1_T_core2.inverse_transform_vector(&(-half_m - core1_T_core2.translation.vector));
+            let b = core1_T_core2.inverse_transform_vector(&(half_m - core1_T_core2.translation.vector));
+            let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
+            Some((
+                core1_T_core2.transform_vector(&on_segment) + core1_T_core2.translation.vector,
+                core1_T_core2.transform_vector(&on_box) + core1_T_core2.translation.vector,
+            ))
+        }
+        (Core::Cuboid { half_extents_m, .. }, Core::Segment { half_m, .. }) => {
+            let a = core1_T_core2.transform_vector(&-half_m) + core1_T_core2.translation.vector;
+            let b = core1_T_core2.transform_vector(half_m) + core1_T_core2.translation.vector;
+            let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
+            Some((on_box, on_segment))
+        }
+        (Core::Cuboid { parry: c1, .. }, Core::Cuboid { parry: c2, .. }) => {
+            gjk(&to_pose(core1_T_core2), c1, c2)
+        }
     }
 }
 

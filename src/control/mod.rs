@@ -10,5 +10,5 @@ mod workspace;
 pub use faults::FaultFlags;
 pub use io::{GaitInput, ObstacleBox, ObstacleSet, TickInputs, TickOutput, TickReport};
 pub use setup::{ControllerModel, RowKind, Segment, SetupError, VelocityDamper, PARTS};
-pub use tick::tick;
+pub use tick::{assemble, solve, tick, Assembled};
 pub use workspace::{TickWorkspace, WorkspaceError};

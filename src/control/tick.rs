@@ -26,6 +26,27 @@ pub fn tick(
     inputs: &TickInputs<'_>,
     out: &mut TickOutput,
 ) {
+    if let Some(assembled) = assemble(model, ws, inputs, out) {
+        solve(model, ws, &assembled, out);
+    }
+}
+
+/// What [`assemble`] hands to [`solve`]: the gait it used and the faults so far.
+#[derive(Clone, Copy, Debug)]
+pub struct Assembled {
+    gait: GaitInput,
+    q_rad: JointVector,
+    faults: FaultFlags,
+}
+
+/// Steps 1-4 of the tick: validation, kinematics, distances, and the QP's data.
+/// Returns None when the tick already ended in a hold (written to `out`).
+pub fn assemble(
+    model: &ControllerModel,
+    ws: &mut TickWorkspace,
+    inputs: &TickInputs<'_>,
+    out: &mut TickOutput,
+) -> Option<Assembled> {
     let mut faults = inputs.input_faults;
     out.report.qp = super::io::no_solve();
     out.landing_active = false;
@@ -35,7 +56,7 @@ pub fn tick(
             faults |= FaultFlags::NON_FINITE;
         }
         hold(ws, None, faults, out);
-        return;
+        return None;
     };
     let lower = model.robot.lower_limits_rad();
     let upper = model.robot.upper_limits_rad();
@@ -67,7 +88,7 @@ pub fn tick(
             faults |= FaultFlags::NON_FINITE;
         }
         hold(ws, Some(q), faults, out);
-        return;
+        return None;
     };
 
     // Cartesian references (eq 10) and the objective (eq 5-20).
@@ -109,7 +130,17 @@ pub fn tick(
         &mut ws.problem.lower,
         &mut ws.problem.upper,
     );
+    Some(Assembled {
+        gait: *gait,
+        q_rad: *q,
+        faults,
+    })
+}
 
+/// Steps 5-7: solve, integrate, ė (eq 11) and the landing modification (eq 31).
+pub fn solve(model: &ControllerModel, ws: &mut TickWorkspace, assembled: &Assembled, out: &mut TickOutput) {
+    let (gait, q, mut faults) = (&assembled.gait, &assembled.q_rad, assembled.faults);
+    let jacobians = [*ws.kin.sole_jacobian(0), *ws.kin.sole_jacobian(1)];
     let outcome = ws.solver.solve(&ws.problem, &mut ws.x);
     out.report.qp = outcome;
     match outcome.status {
@@ -317,8 +348,9 @@ fn landing_modification(
     gait: &GaitInput,
     out: &mut TickOutput,
 ) {
+    // Eq 31 is part of the avoidance: off with the collision rows.
     let swing = match gait.swing_leg {
-        Some(s) if gait.landing_modification_armed => s,
+        Some(s) if gait.landing_modification_armed && model.avoidance_enabled => s,
         _ => {
             out.landing_shift_xy_m = [0.0; 2];
             return;

@@ -231,7 +231,7 @@ impl ScenarioSpec {
         let spec: ScenarioSpec = toml::from_str(source).map_err(|e| ScenarioError {
             file: file.to_path_buf(),
             problems: vec![Problem {
-                key: key_at(source, e.span()),
+                key: key_at(source, e.span(), e.message()),
                 reason: e.message().to_string(),
             }],
         })?;
@@ -311,7 +311,7 @@ pub fn list_scenarios(dir: &Path) -> Vec<String> {
 
 /// Best-effort dotted key for a parse error at `span`: the last `[table]` header above
 /// it plus the key written on that line, with the line number.
-fn key_at(source: &str, span: Option<std::ops::Range<usize>>) -> String {
+fn key_at(source: &str, span: Option<std::ops::Range<usize>>, message: &str) -> String {
     let Some(span) = span else {
         return "(document)".into();
     };
@@ -321,23 +321,34 @@ fn key_at(source: &str, span: Option<std::ops::Range<usize>>) -> String {
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let line_end = source.get(start..).and_then(|s| s.find('\n')).map_or(source.len(), |i| start + i);
     let line = source.get(line_start..line_end).unwrap_or("");
-    let table = before
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
-    // The key whose `=` is nearest before the error column, or the span's own text.
-    let column = start - line_start;
-    let head = line.get(..line.len().min(column + span.len())).unwrap_or(line);
-    let key = head
-        .rsplit_once('=')
-        .map(|(k, _)| k)
-        .unwrap_or(head)
-        .rsplit(|c: char| c == '{' || c == ',' || c.is_whitespace())
-        .find(|s| !s.is_empty())
-        .unwrap_or("")
-        .trim_matches('"');
+    // A missing key is reported on its table's header line.
+    let header = |l: &str| l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+    let table = if line.trim_start().starts_with('[') {
+        Some(header(line.trim()))
+    } else {
+        before.lines().rev().map(str::trim).find(|l| l.starts_with('[')).map(header)
+    };
+    let missing = message.strip_prefix("missing field `").and_then(|m| m.split('`').next());
+    // The span itself when it is a bare key (unknown field), else the key whose `=`
+    // is nearest before the error column (bad value).
+    let span_text = source.get(span.clone()).unwrap_or("").trim().trim_matches('"');
+    let followed_by_equals = source.get(span.end..).is_some_and(|rest| rest.trim_start().starts_with('='));
+    let bare = followed_by_equals
+        && !span_text.is_empty()
+        && span_text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    let head = line.get(..start - line_start).unwrap_or(line);
+    let key = if let Some(m) = missing {
+        m
+    } else if bare {
+        span_text
+    } else {
+        head.rsplit_once('=')
+            .map_or("", |(k, _)| k)
+            .rsplit(|c: char| c == '{' || c == ',' || c.is_whitespace())
+            .find(|s| !s.is_empty())
+            .unwrap_or("")
+            .trim_matches('"')
+    };
     let dotted = match (table, key.is_empty()) {
         (Some(t), false) => format!("{t}.{key}"),
         (Some(t), true) => t,

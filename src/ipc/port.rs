@@ -7,6 +7,16 @@
 //! connection). Ports are not `Send`: create them on the thread that runs
 //! the loop, before it enters RT mode.
 
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
 use core::fmt::Debug;
 
 use iceoryx2::port::publisher::Publisher;

@@ -52,7 +52,8 @@ pub fn manipulability(ws: &KinematicsWorkspace) -> f64 {
 /// ∂[v_j; ω_j] = [z_j × v_k; 0]. At an exact singularity (a straight knee, e.g. q = 0)
 /// |det B| has a kink: the result is a one-sided derivative whose sign is whatever the
 /// SVD's singular vectors give (f grows either way); keep the stance off it. A leg whose
-/// Jacobian is not finite, or whose SVD fails, gets zeros.
+/// Jacobian is not finite, or whose SVD fails, gets zeros. Cost: one 6×6 LU per leg, an
+/// SVD only near a singularity.
 pub fn manipulability_gradient_to(
     model: &RobotModel,
     ws: &mut KinematicsWorkspace,
@@ -75,19 +76,32 @@ pub fn manipulability_gradient_to(
     }
 }
 
-/// Gradient of Π σ(B) (= |det B|) with respect to the leg's six joints.
-fn leg_gradient_to(block: &Matrix6<f64>, out: &mut Vector6<f64>) {
-    out.fill(0.0);
+/// Below this ratio |det B| / Π‖b_j‖ (Hadamard: 1 for orthogonal columns, 0 when
+/// singular) the leg counts as near-singular and the weight comes from the SVD; above it
+/// from the LU inverse, whose relative error is about ε·cond(B) ≲ 1e-10.
+const NEAR_SINGULAR_HADAMARD_RATIO: f64 = 1e-6;
+
+/// W with ∂|det B|/∂q_k = <∂B/∂q_k, W>_F, i.e. W = |det B|·B⁻ᵀ = U diag(Π_{j≠i} σ_j) Vᵀ.
+fn gradient_weight(block: &Matrix6<f64>) -> Option<Matrix6<f64>> {
     if !block.iter().all(|v| v.is_finite()) {
-        return;
+        return None;
     }
+    let lu = block.lu();
+    let det_abs = lu.determinant().abs();
+    let column_norms: f64 = block.column_iter().map(|c| c.norm()).product();
+    if det_abs > NEAR_SINGULAR_HADAMARD_RATIO * column_norms {
+        if let Some(inverse) = lu.try_inverse() {
+            return Some(inverse.transpose() * det_abs);
+        }
+    }
+    gradient_weight_svd(block)
+}
+
+/// The SVD form of [`gradient_weight`], valid at a singularity too (σ may be 0).
+fn gradient_weight_svd(block: &Matrix6<f64>) -> Option<Matrix6<f64>> {
     let eps = f64::EPSILON * 5.0;
-    let Some(svd) = SVD::try_new_unordered(*block, true, true, eps, SVD_MAX_ITERATIONS) else {
-        return;
-    };
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return;
-    };
+    let svd = SVD::try_new_unordered(*block, true, true, eps, SVD_MAX_ITERATIONS)?;
+    let (u, v_t) = (svd.u?, svd.v_t?);
     // c_i = Π_{j≠i} σ_j by prefix and suffix products (no division: σ may be 0).
     let sigma = svd.singular_values;
     let mut cofactor = Vector6::repeat(1.0);
@@ -101,9 +115,15 @@ fn leg_gradient_to(block: &Matrix6<f64>, out: &mut Vector6<f64>) {
         *c *= suffix;
         suffix *= s;
     }
-    // ∂(Πσ)/∂q_k = <∂B/∂q_k, W>_F with W = U diag(c) Vᵀ.
-    let weight = u * Matrix6::from_diagonal(&cofactor) * v_t;
+    Some(u * Matrix6::from_diagonal(&cofactor) * v_t)
+}
 
+/// Gradient of Π σ(B) (= |det B|) with respect to the leg's six joints.
+fn leg_gradient_to(block: &Matrix6<f64>, out: &mut Vector6<f64>) {
+    out.fill(0.0);
+    let Some(weight) = gradient_weight(block) else {
+        return;
+    };
     let linear = |j: usize| -> Vector3<f64> { block.fixed_view::<3, 1>(0, j).into_owned() };
     let angular = |j: usize| -> Vector3<f64> { block.fixed_view::<3, 1>(3, j).into_owned() };
     for (k, g) in out.iter_mut().enumerate() {
@@ -121,5 +141,39 @@ fn leg_gradient_to(block: &Matrix6<f64>, out: &mut Vector6<f64>) {
             }
         }
         *g = sum;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+
+    use proptest::prelude::*;
+
+    use super::*;
+
+    proptest! {
+        /// The LU and SVD forms of the weight agree wherever both apply.
+        #[test]
+        fn lu_and_svd_weights_agree(entries in proptest::array::uniform32(-1.0f64..1.0), extra in proptest::array::uniform4(-1.0f64..1.0)) {
+            let block = Matrix6::from_iterator(entries.iter().chain(extra.iter()).copied());
+            let det_abs = block.determinant().abs();
+            let lu_weight = block.try_inverse().unwrap().transpose() * det_abs;
+            let svd_weight = gradient_weight_svd(&block).unwrap();
+            let scale = lu_weight.amax().max(1e-12);
+            prop_assert!((lu_weight - svd_weight).amax() <= 1e-9 * scale);
+            prop_assert!((gradient_weight(&block).unwrap() - svd_weight).amax() <= 1e-9 * scale);
+        }
+    }
+
+    #[test]
+    fn singular_block_uses_the_svd_form() {
+        let mut block = Matrix6::<f64>::identity();
+        block[(5, 5)] = 0.0;
+        let weight = gradient_weight(&block).unwrap();
+        // ∂|det|/∂B[5,5] = ±1 (a kink: the sign is the SVD's); every other entry's is 0.
+        let mut expected = Matrix6::zeros();
+        expected[(5, 5)] = 1.0;
+        assert!((weight.abs() - expected).amax() < 1e-12, "{weight}");
     }
 }

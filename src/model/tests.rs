@@ -351,36 +351,3 @@ fn manipulability_vanishes_with_straight_legs_and_grows_with_bent_knees() {
         assert!(gradient[leg * LEG_JOINTS + 3] > 0.0, "{gradient}");
     }
 }
-
-#[test]
-#[ignore = "temporary timing"]
-fn tmp_timing() {
-    let model = coman();
-    let mut ws = KinematicsWorkspace::new(model);
-    let qs: Vec<JointVector> = (0..64)
-        .map(|k| q_within_limits(model, std::array::from_fn(|i| ((k * 7 + i * 13) % 64) as f64 / 64.0)))
-        .collect();
-    let n = 200_000;
-    let t = std::time::Instant::now();
-    for k in 0..n {
-        forward_kinematics(model, &mut ws, std::hint::black_box(&qs[k % 64]));
-        sole_jacobians(model, &mut ws);
-        std::hint::black_box(ws.sole_jacobian(1));
-    }
-    println!("fk+jac {:.3} us", t.elapsed().as_secs_f64() * 1e6 / n as f64);
-    let mut g = JointVector::zeros();
-    let t = std::time::Instant::now();
-    for k in 0..n {
-        manipulability_gradient_to(model, &mut ws, std::hint::black_box(&qs[k % 64]), &mut g);
-        std::hint::black_box(&g);
-    }
-    println!("grad {:.3} us", t.elapsed().as_secs_f64() * 1e6 / n as f64);
-    let mut j = PointJacobian::zeros();
-    let link = model.link_id("RLowLeg").unwrap();
-    let t = std::time::Instant::now();
-    for _ in 0..n {
-        point_jacobian_to(model, &ws, link, std::hint::black_box(&Point3::new(0.0, -0.1, -0.3)), &mut j);
-        std::hint::black_box(&j);
-    }
-    println!("point {:.3} us", t.elapsed().as_secs_f64() * 1e6 / n as f64);
-}

@@ -6,45 +6,78 @@ use iceoryx2::prelude::ZeroCopySend;
 /// A validated message field, for precise reject reasons.
 #[repr(u8)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[allow(missing_docs)] // each variant is the field of the same name in the message structs
 pub enum MsgField {
     /// `header.publish_timestamp_ns` earlier than `header.source_timestamp_ns`.
     PublishTimestamp,
     /// `header.source_timestamp_ns` later than the receiver's clock.
     SourceTimestamp,
+    /// `joint_count`.
     JointCount,
+    /// `q_rad`.
     QRad,
+    /// `qdot_rad_s`.
     QdotRadS,
+    /// `foot_contact`.
     FootContact,
+    /// `imu_valid`.
     ImuValid,
+    /// `world_q_pelvis`.
     WorldQPelvis,
+    /// `pelvis_omega_rad_s`.
     PelvisOmegaRadS,
+    /// `pelvis_acceleration_m_s2`.
     PelvisAccelerationMS2,
+    /// `support`.
     Support,
+    /// `support_leg`.
     SupportLeg,
+    /// `landing_modification_armed`.
     LandingModificationArmed,
+    /// `swing_progress`.
     SwingProgress,
+    /// `time_s`.
     TimeS,
+    /// `pelvis_p_sole_m`.
     PelvisPSoleM,
+    /// `pelvis_q_sole`.
     PelvisQSole,
+    /// `pelvis_twist_sole`.
     PelvisTwistSole,
+    /// `w_e`.
     WE,
+    /// `world_p_support_sole_m`.
     WorldPSupportSoleM,
+    /// `world_q_support_sole`.
     WorldQSupportSole,
+    /// `world_landing_xy_m`.
     WorldLandingXyM,
+    /// `count`.
     ObstacleCount,
+    /// `obstacles.world_p_center_m`.
     ObstacleCenter,
+    /// `obstacles.world_q`.
     ObstacleOrientation,
+    /// `obstacles.half_extents_m`.
     ObstacleHalfExtents,
+    /// `q_target_rad`.
     QTargetRad,
+    /// `qdot_target_rad_s`.
     QdotTargetRadS,
+    /// `solve_path`.
     SolvePath,
+    /// `solver_status`.
     SolverStatus,
+    /// `swing_leg`.
     SwingLeg,
+    /// `active`.
     Active,
+    /// `world_shift_xy_m`.
     WorldShiftXyM,
+    /// `pair_count`.
     PairCount,
+    /// `min_distance_m`.
     MinDistanceM,
+    /// `pair_distance_m`.
     PairDistanceM,
 }
 

@@ -5,6 +5,16 @@
 //! values from different processes on one machine compare directly.
 //! These functions are hot-path safe: no allocation, no panic.
 
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
 /// Nanoseconds per second.
 pub const NS_PER_S: u64 = 1_000_000_000;
 

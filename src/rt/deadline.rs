@@ -6,6 +6,16 @@
 //! acted on here: the schedule stays absolute (see `PeriodicTimer`). Plain
 //! integer arithmetic, no allocation, no panic.
 
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
 use super::clock::signed_difference_ns;
 use super::timer::TickTiming;
 

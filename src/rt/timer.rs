@@ -7,6 +7,16 @@
 //! re-anchored to the wake-up time instead of running a burst of late ticks,
 //! and the skipped cycles are counted. No allocation, no panic.
 
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
 use super::clock::{monotonic_ns, signed_difference_ns, sleep_until_ns};
 
 /// Timing of one tick's release, as returned by [`PeriodicTimer::wait_next`].

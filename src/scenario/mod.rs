@@ -1,1 +1,15 @@
-//! scenario (in progress)
+//! The scenario runner: gait generator → tick → kinematic plant in one process at
+//! Δt = 5 ms, deterministic and faster than real time; its trajectories, metrics and
+//! the paper's figures (Sec III). Tests and `sidestep scenario` use it.
+
+mod bridge;
+mod metrics;
+mod output;
+mod record;
+mod runner;
+
+pub use bridge::{gait_input_from_sample, obstacle_set_from};
+pub use metrics::{Landing, Metrics, PairMinimum};
+pub use output::{write_csv, write_outputs};
+pub use record::TickRecord;
+pub use runner::{run_scenario, RunOptions, ScenarioRun};

@@ -79,11 +79,14 @@ impl ClarabelBackend {
         let p = CscMatrix::new(N_VARS, N_VARS, p_colptr, p_rowval, p_values.clone());
         let a = CscMatrix::new(n_cons, N_VARS, a_colptr, a_rowval, a_values.clone());
         let cones = [SupportedConeT::NonnegativeConeT(n_cons)];
-        let solver = DefaultSolver::new(&p, &q_values, &a, &b_values, &cones, clarabel_settings(settings)?)
+        let mut solver = DefaultSolver::new(&p, &q_values, &a, &b_values, &cones, clarabel_settings(settings)?)
             .map_err(|e| clarabel_err(e.to_string()))?;
         if !solver.is_data_update_allowed() {
             return Err(QpSetupError::UpdatesRefused);
         }
+        // One solve on the placeholder data makes Clarabel create its timer
+        // tables now: afterwards each solve allocates once (see tests/qp_alloc.rs).
+        solver.solve();
         Ok(Self { solver, n_rows, p_values, q_values, a_values, b_values })
     }
 

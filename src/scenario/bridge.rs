@@ -1,0 +1,50 @@
+//! Conversions from the gait generator's world-frame sample to the tick's inputs.
+//! The same conversion serves the in-process runner and `sidestep gait` over IPC.
+
+use crate::control::{GaitInput, ObstacleBox, ObstacleSet};
+use crate::gait::{self, GaitSample, Support};
+use crate::qp::tasks::Twist;
+
+/// Support leg of a sample: the stance leg in single support; in double support the
+/// leg whose planned sole is the sample's support sole.
+pub fn support_leg(sample: &GaitSample) -> usize {
+    match sample.support {
+        Support::Left => 0,
+        Support::Right => 1,
+        Support::Double => {
+            let p = sample.world_T_support_sole.translation.vector;
+            let d = |leg: usize| (sample.world_T_sole_des[leg].translation.vector - p).norm();
+            usize::from(d(1) < d(0))
+        }
+    }
+}
+
+/// The tick's gait input for one sample.
+pub fn gait_input_from_sample(sample: &GaitSample) -> GaitInput {
+    let w = &sample.w_e;
+    GaitInput {
+        swing_leg: sample.swing_leg,
+        support_leg: support_leg(sample),
+        pelvis_t_sole_des: sample.pelvis_T_sole_des,
+        sole_twist_des: sample.pelvis_twist_sole_des,
+        w_e: [
+            Twist::from_fn(|i, _| w[i]),
+            Twist::from_fn(|i, _| w[6 + i]),
+        ],
+        world_t_support_sole: sample.world_T_support_sole,
+        step_index: u32::try_from(sample.step_index).unwrap_or(u32::MAX),
+        landing_modification_armed: sample.landing_modification_armed,
+    }
+}
+
+/// The tick's obstacle list from the scenario's boxes (world frame).
+pub fn obstacle_set_from(boxes: &[gait::ObstacleBox]) -> ObstacleSet {
+    let mut set = ObstacleSet::default();
+    for b in boxes {
+        set.push(ObstacleBox {
+            world_t_box: b.world_t_box(),
+            half_extents_m: b.half_extents_m(),
+        });
+    }
+    set
+}

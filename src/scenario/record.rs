@@ -1,0 +1,40 @@
+//! One row of a scenario's trajectory: what the CSV holds, tick by tick.
+
+use crate::control::FaultFlags;
+use crate::qp::{QpStatus, SolvePath};
+
+/// Everything recorded at one tick (world frame unless named otherwise).
+#[derive(Clone, Debug)]
+pub struct TickRecord {
+    pub time_s: f64,
+    pub step_index: usize,
+    /// 0 double, 1 left, 2 right.
+    pub support: u8,
+    pub swing_leg: Option<usize>,
+    pub q_rad: [f64; 12],
+    /// Planned sole positions [left, right] and measured ones (plant).
+    pub sole_ref_m: [[f64; 3]; 2],
+    pub sole_m: [[f64; 3]; 2],
+    /// Planned and measured pelvis (hip) position.
+    pub pelvis_ref_m: [f64; 3],
+    pub pelvis_m: [f64; 3],
+    /// Measured pelvis orientation, quaternion [w, x, y, z].
+    pub pelvis_quat: [f64; 4],
+    /// Per QP row: distance (m) where present.
+    pub row_distance_m: Vec<Option<f64>>,
+    pub row_in_qp: Vec<bool>,
+    pub row_active: Vec<bool>,
+    pub w_e: [f64; 12],
+    pub path: SolvePath,
+    pub status: QpStatus,
+    pub iterations: u32,
+    pub faults: FaultFlags,
+    pub landing_active: bool,
+    pub landing_shift_m: [f64; 2],
+    pub zmp_m: [f64; 2],
+    pub com_m: [f64; 3],
+    /// Sole orientation error |log(R_ref R_fkᵀ)| [left, right] (rad).
+    pub sole_rotation_error_rad: [f64; 2],
+    /// Wall time of the tick (ns). Not in the CSV: the CSV is deterministic.
+    pub tick_ns: u64,
+}

@@ -1,0 +1,229 @@
+//! The closed loop of one scenario: gait → tick → plant, tick by tick, recorded.
+
+use std::time::Instant;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2};
+
+use super::bridge::{gait_input_from_sample, obstacle_set_from};
+use super::metrics::{compute_metrics, Landing, Metrics};
+use super::record::TickRecord;
+use crate::control::{tick, ControllerModel, TickInputs, TickOutput, TickWorkspace};
+use crate::gait::{GaitGenerator, GaitSample, PlannedStep, ScenarioSpec, Support};
+use crate::qp::tasks::rotation_error;
+use crate::sim::{KinematicPlant, PlantSettings, Tracking};
+
+/// How to run a scenario.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions {
+    /// Collision rows on (the product) or off (to show what they prevent).
+    pub avoidance: bool,
+    pub tracking: Tracking,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            avoidance: true,
+            tracking: Tracking::Perfect,
+        }
+    }
+}
+
+/// A finished run: its records, footsteps and metrics.
+#[derive(Clone, Debug)]
+pub struct ScenarioRun {
+    pub name: String,
+    pub avoidance: bool,
+    pub period_s: f64,
+    pub row_names: Vec<String>,
+    /// Row index → obstacle slot, for obstacle rows.
+    pub row_obstacle: Vec<Option<usize>>,
+    pub records: Vec<TickRecord>,
+    /// Footsteps as first planned and as finally walked to.
+    pub planned_footsteps: Vec<PlannedStep>,
+    pub final_footsteps: Vec<PlannedStep>,
+    pub initial_footsteps: [crate::gait::Footstep; 2],
+    pub obstacles: Vec<crate::gait::ObstacleBox>,
+    pub landings: Vec<Landing>,
+    pub metrics: Metrics,
+    /// Joint vector at the start (the stance).
+    pub d_s_m: f64,
+}
+
+/// Runs `spec` with `controller` to the end of its plan.
+pub fn run_scenario(
+    spec: &ScenarioSpec,
+    controller: &mut ControllerModel,
+    options: RunOptions,
+) -> Result<ScenarioRun, String> {
+    controller.avoidance_enabled = options.avoidance;
+    if (spec.timing.period_s - controller.period_s).abs() > 1e-12 {
+        return Err(format!(
+            "scenario period {} s differs from the controller's {} s",
+            spec.timing.period_s, controller.period_s
+        ));
+    }
+    let model = &*controller;
+    let mut gait = GaitGenerator::new(spec).map_err(|e| e.to_string())?;
+    let mut ws = TickWorkspace::new(model).map_err(|e| e.to_string())?;
+    let mut out = TickOutput::new(model.n_rows());
+    let obstacles = obstacle_set_from(gait.obstacles());
+    let planned_footsteps = gait.planned_footsteps().to_vec();
+    let initial_footsteps = [gait.initial_footstep(0), gait.initial_footstep(1)];
+    let first_support = 1 - spec.feet.first_swing_leg.index();
+    let anchor = footstep_pose(&initial_footsteps[first_support]);
+    let mut plant = KinematicPlant::new(
+        &model.robot,
+        model.stance_rad,
+        first_support,
+        anchor,
+        PlantSettings {
+            tracking: options.tracking,
+        },
+    );
+    let mut sample = GaitSample::default();
+    let mut records = Vec::new();
+    let mut landings = Vec::new();
+    let mut applied_shift: Option<(u32, [f64; 2])> = None;
+    let mut last_support = Support::Double;
+    while !gait.finished() {
+        gait.step(&mut sample);
+        let input = gait_input_from_sample(&sample);
+        let q = *plant.q_rad();
+        let inputs = TickInputs {
+            q_rad: Some(&q),
+            gait: Some(&input),
+            obstacles: &obstacles,
+            input_faults: Default::default(),
+        };
+        let started = Instant::now();
+        tick(model, &mut ws, &inputs, &mut out);
+        let tick_ns = u64::try_from(started.elapsed().as_nanos()).unwrap_or(u64::MAX);
+
+        // Eq 31: hand the growth of D_k − D_0 to the gait generator, which moves this
+        // footstep and every later one by the same amount.
+        if out.landing_active {
+            let prev = match applied_shift {
+                Some((step, s)) if step == out.landing_step_index => s,
+                _ => [0.0; 2],
+            };
+            let delta = Vector2::new(
+                out.landing_shift_xy_m[0] - prev[0],
+                out.landing_shift_xy_m[1] - prev[1],
+            );
+            if gait
+                .apply_landing_update(out.landing_step_index as usize, &delta)
+                .is_ok()
+            {
+                applied_shift = Some((out.landing_step_index, out.landing_shift_xy_m));
+            }
+        }
+
+        plant.step(&model.robot, &out.q_target_rad, model.period_s);
+        match sample.support {
+            Support::Left => plant.set_anchor_leg(0),
+            Support::Right => plant.set_anchor_leg(1),
+            Support::Double => {}
+        }
+        // Touchdown: the first double-support tick after a swing.
+        if sample.support == Support::Double && last_support != Support::Double {
+            let leg = if last_support == Support::Left { 1 } else { 0 };
+            let k = sample.step_index.saturating_sub(1);
+            if let (Some(plan), Some(now)) = (planned_footsteps.get(k), gait.footsteps().get(k)) {
+                let sole = plant.world_t_sole(leg).translation.vector;
+                landings.push(Landing {
+                    step: k,
+                    leg,
+                    planned_m: [plan.pose.position_m.x, plan.pose.position_m.y],
+                    target_m: [now.pose.position_m.x, now.pose.position_m.y],
+                    landed_m: [sole.x, sole.y, sole.z],
+                });
+            }
+        }
+        last_support = sample.support;
+        records.push(record(model, &sample, &plant, &out, tick_ns));
+    }
+    let row_obstacle = model
+        .rows
+        .iter()
+        .map(|r| match r {
+            crate::control::RowKind::Obstacle { obstacle, .. } => Some(*obstacle),
+            _ => None,
+        })
+        .collect();
+    let mut run = ScenarioRun {
+        name: spec.name.clone(),
+        avoidance: options.avoidance,
+        period_s: model.period_s,
+        row_names: (0..model.n_rows()).map(|i| model.row_name(i)).collect(),
+        row_obstacle,
+        records,
+        planned_footsteps,
+        final_footsteps: gait.footsteps().to_vec(),
+        initial_footsteps,
+        obstacles: gait.obstacles().to_vec(),
+        landings,
+        metrics: Metrics::default(),
+        d_s_m: model.damper.d_s_m,
+    };
+    run.metrics = compute_metrics(&run, spec);
+    Ok(run)
+}
+
+fn footstep_pose(f: &crate::gait::Footstep) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(f.position_m.x, f.position_m.y, 0.0),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, f.yaw_rad),
+    )
+}
+
+fn record(
+    model: &ControllerModel,
+    sample: &GaitSample,
+    plant: &KinematicPlant,
+    out: &TickOutput,
+    tick_ns: u64,
+) -> TickRecord {
+    let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    let pelvis = plant.world_t_pelvis();
+    let soles = [plant.world_t_sole(0), plant.world_t_sole(1)];
+    let r = &out.report;
+    let q = plant.q_rad();
+    TickRecord {
+        time_s: sample.time_s,
+        step_index: sample.step_index,
+        support: match sample.support {
+            Support::Double => 0,
+            Support::Left => 1,
+            Support::Right => 2,
+        },
+        swing_leg: sample.swing_leg,
+        q_rad: std::array::from_fn(|i| q[i]),
+        sole_ref_m: [0, 1].map(|l| v3(&sample.world_T_sole_des[l].translation.vector)),
+        sole_m: [0, 1].map(|l| v3(&soles[l].translation.vector)),
+        pelvis_ref_m: v3(&sample.world_T_pelvis.translation.vector),
+        pelvis_m: v3(&pelvis.translation.vector),
+        pelvis_quat: {
+            let c = pelvis.rotation.coords;
+            [c.w, c.x, c.y, c.z]
+        },
+        row_distance_m: (0..model.n_rows())
+            .map(|i| r.row_present[i].then_some(r.row_distance_m[i]))
+            .collect(),
+        row_in_qp: r.row_in_qp.clone(),
+        row_active: r.row_active.clone(),
+        w_e: sample.w_e,
+        path: r.qp.path,
+        status: r.qp.status,
+        iterations: r.qp.iterations,
+        faults: r.faults,
+        landing_active: out.landing_active,
+        landing_shift_m: out.landing_shift_xy_m,
+        zmp_m: [sample.zmp_world_m.x, sample.zmp_world_m.y],
+        com_m: v3(&sample.com_world_m),
+        sole_rotation_error_rad: [0, 1].map(|l| {
+            rotation_error(&sample.world_T_sole_des[l].rotation, &soles[l].rotation).norm()
+        }),
+        tick_ns,
+    }
+}
