@@ -10,6 +10,6 @@ mod runner;
 
 pub use bridge::{gait_input_from_sample, obstacle_set_from};
 pub use metrics::{Landing, Metrics, PairMinimum};
-pub use output::{write_csv, write_outputs};
+pub use output::{csv_text, file_stem, write_csv, write_outputs};
 pub use record::TickRecord;
 pub use runner::{run_scenario, RunOptions, ScenarioRun};

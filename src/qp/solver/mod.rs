@@ -7,6 +7,11 @@
 //! never panics, never returns NaN: without a solution x is zero and the status
 //! says why.
 
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)
+)]
+
 mod active_set;
 mod clarabel;
 pub mod kkt;
@@ -133,17 +138,20 @@ impl QpSolver {
         let mut upper = VarVector::zeros();
         for j in 0..N_VARS {
             candidate[j] = x_c.get(j).copied().unwrap_or(f64::NAN);
-            lower[j] = z_lower.get(j).copied().unwrap_or(f64::NAN).max(0.0);
-            upper[j] = z_upper.get(j).copied().unwrap_or(f64::NAN).max(0.0);
+            lower[j] = z_lower.get(j).copied().unwrap_or(f64::NAN);
+            upper[j] = z_upper.get(j).copied().unwrap_or(f64::NAN);
         }
+        // Check before clamping: f64::max would turn a NaN into 0.
+        let finite = candidate.iter().chain(lower.iter()).chain(upper.iter()).all(|v| v.is_finite())
+            && z_rows.iter().all(|v| v.is_finite());
         for (dst, src) in self.candidate_rows.iter_mut().zip(z_rows.iter()) {
             *dst = src.max(0.0);
         }
-        let finite = candidate.iter().chain(lower.iter()).chain(upper.iter()).all(|v| v.is_finite())
-            && self.candidate_rows.iter().all(|v| v.is_finite());
         if !finite {
             return failed(QpStatus::NumericalError);
         }
+        lower.apply(|v| *v = v.max(0.0));
+        upper.apply(|v| *v = v.max(0.0));
         let residuals = kkt_residuals(problem, &self.p_sym, &candidate, &self.candidate_rows, &lower, &upper);
         if status == QpStatus::AlmostSolved {
             let stationarity_limit = ALMOST_SOLVED_MAX_STATIONARITY_REL * (1.0 + problem.gradient.amax());
