@@ -42,8 +42,10 @@ fn leg_poses(side: f64) -> LegPoses {
     let pelvis_T_thigh = Isometry3::translation(0.0, side * 0.023, 0.0)
         * pitch(STANCE_HIP_SAG_RAD)
         * Isometry3::translation(0.0, side * 0.0496, -0.1024);
-    let pelvis_T_calf = pelvis_T_thigh * Isometry3::translation(0.0, 0.0, -0.1234) * pitch(STANCE_KNEE_SAG_RAD);
-    let pelvis_T_foot = pelvis_T_calf * Isometry3::translation(0.0, 0.0, -0.201) * pitch(STANCE_ANK_SAG_RAD);
+    let pelvis_T_calf =
+        pelvis_T_thigh * Isometry3::translation(0.0, 0.0, -0.1234) * pitch(STANCE_KNEE_SAG_RAD);
+    let pelvis_T_foot =
+        pelvis_T_calf * Isometry3::translation(0.0, 0.0, -0.201) * pitch(STANCE_ANK_SAG_RAD);
     LegPoses {
         pelvis_T_thigh,
         pelvis_T_calf,
@@ -102,7 +104,8 @@ struct Scene {
 impl Scene {
     fn new(max_obstacles: usize) -> Self {
         let right_poses = leg_poses(-1.0);
-        let pelvis_T_support_sole = right_poses.pelvis_T_foot * Isometry3::translation(0.0, 0.0, -0.09);
+        let pelvis_T_support_sole =
+            right_poses.pelvis_T_foot * Isometry3::translation(0.0, 0.0, -0.09);
         let half = Vector3::from(BAR_HALF_EXTENTS_M);
         // Bars standing on the floor ahead of the swing foot and beside it, from 1 cm
         // (within the influence distance) outwards, slightly yawed.
@@ -241,18 +244,3 @@ fn bench_pair_counts(c: &mut Criterion) {
 
 criterion_group!(benches, bench_pair_kinds, bench_pair_counts);
 criterion_main!(benches);
-
-#[cfg(test)]
-#[test]
-fn tmp_run_under_libtest() {
-    let scene = Scene::new(16);
-    let pairs = scene.pairs(16);
-    let mut out = vec![PairGeometry::default(); pairs.len()];
-    let degenerate = query_all(&pairs, &mut out);
-    for g in out.iter().take(10) { eprintln!("d = {:.4} n = {:?}", g.distance_m, g.normal_pelvis.as_slice()); }
-    for g in out.iter().skip(7).step_by(3) { eprintln!("foot-obstacle d = {:.4}", g.distance_m); }
-    eprintln!("degenerate {degenerate}");
-    let mut c = Criterion::default().sample_size(50).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    bench_pair_kinds(&mut c);
-    bench_pair_counts(&mut c);
-}

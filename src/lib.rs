@@ -17,5 +17,6 @@ pub mod msg;
 pub mod qp;
 pub mod rt;
 pub mod scenario;
+pub mod service;
 pub mod sim;
 pub mod telemetry;

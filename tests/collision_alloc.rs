@@ -4,6 +4,8 @@
 //! test harness may run other threads), over thousands of `pair_geometry_to` calls and
 //! obstacle updates covering every pair kind, separated, touching and penetrating.
 
+#![allow(non_snake_case)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -132,14 +134,21 @@ fn pair_queries_do_not_allocate() {
             degenerate += usize::from(pair_geometry_to(v1, &pose1, v2, &pose2, &mut out));
             penetrating += usize::from(out.distance_m <= 0.0);
             cores_overlap += usize::from(out.distance_m <= -(v1.radius_m() + v2.radius_m()));
-            active_rows += usize::from(velocity_damper_rhs(out.distance_m, 0.01, 0.05, 1.0).is_some());
+            active_rows +=
+                usize::from(velocity_damper_rhs(out.distance_m, 0.01, 0.05, 1.0).is_some());
         }
     }
     let counted = allocations() - before;
-    assert_eq!(counted, 0, "{counted} heap allocations in 25 000 pair queries");
+    assert_eq!(
+        counted, 0,
+        "{counted} heap allocations in 25 000 pair queries"
+    );
     // The loop really covered the contact cases.
     assert!(penetrating > 2_000, "only {penetrating} penetrating pairs");
-    assert!(cores_overlap > 500, "only {cores_overlap} pairs with overlapping cores");
+    assert!(
+        cores_overlap > 500,
+        "only {cores_overlap} pairs with overlapping cores"
+    );
     assert!(active_rows > penetrating);
     assert!(degenerate < 100, "{degenerate} degenerate pairs");
 }

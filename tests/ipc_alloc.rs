@@ -61,6 +61,7 @@ const CHANNEL: ChannelSpec = ChannelSpec {
     name: "alloc_probe",
     max_publishers: 1,
     max_subscribers: 2,
+    queue_depth: 1,
 };
 
 const ROUNDS: u64 = 10_000;

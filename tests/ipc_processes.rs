@@ -40,6 +40,7 @@ const PROBE: ChannelSpec = ChannelSpec {
     name: "probe",
     max_publishers: 1,
     max_subscribers: 4,
+    queue_depth: 1,
 };
 
 const LINE_TIMEOUT: Duration = Duration::from_secs(10);

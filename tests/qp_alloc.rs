@@ -64,7 +64,10 @@ fn counted<R>(f: impl FnOnce() -> R) -> (R, usize, usize) {
 /// Runs 1000 drifting problems with 31 rows; returns (path, allocations, bytes) per solve.
 fn run(warm: bool) -> Vec<(SolvePath, usize, usize)> {
     let n_rows = 31;
-    let settings = SolverSettings { warm_start_enabled: warm, ..SolverSettings::default() };
+    let settings = SolverSettings {
+        warm_start_enabled: warm,
+        ..SolverSettings::default()
+    };
     let mut solver = QpSolver::new(n_rows, &settings).expect("setup");
     let mut sequence = RandomQpSequence::new(5, n_rows);
     let mut problem = QpProblem::new(n_rows);
@@ -85,7 +88,9 @@ fn clarabel_path_allocates_only_inside_clarabel() {
     let bytes: Vec<usize> = log.iter().map(|e| e.2).collect();
     println!(
         "Clarabel path: allocations per solve {:?}, bytes per solve min {} max {}",
-        log.iter().map(|e| e.1).collect::<std::collections::BTreeSet<_>>(),
+        log.iter()
+            .map(|e| e.1)
+            .collect::<std::collections::BTreeSet<_>>(),
         bytes.iter().min().copied().unwrap_or(0),
         bytes.iter().max().copied().unwrap_or(0)
     );
@@ -98,9 +103,15 @@ fn clarabel_path_allocates_only_inside_clarabel() {
 #[test]
 fn warm_path_allocates_nothing() {
     let log = run(true);
-    let warm = log.iter().filter(|e| matches!(e.0, SolvePath::Warm | SolvePath::WarmCorrected)).count();
+    let warm = log
+        .iter()
+        .filter(|e| matches!(e.0, SolvePath::Warm | SolvePath::WarmCorrected))
+        .count();
     println!("warm path taken on {warm} of {} solves", log.len());
-    assert!(warm > log.len() / 2, "the warm path should carry most drifting solves");
+    assert!(
+        warm > log.len() / 2,
+        "the warm path should carry most drifting solves"
+    );
     for (path, allocations, _) in &log {
         let expected = match path {
             SolvePath::Warm | SolvePath::WarmCorrected => 0,
@@ -109,3 +120,4 @@ fn warm_path_allocates_nothing() {
         assert_eq!(*allocations, expected, "{path:?}");
     }
 }
+

@@ -64,7 +64,8 @@ fn warm_path_agrees_with_clarabel_on_100k_qps() {
     let started = Instant::now();
     let settings = SolverSettings::default();
     let mut tally = Tally::default();
-    let (mut x_warm, mut x_loose, mut x_tight) = (VarVector::zeros(), VarVector::zeros(), VarVector::zeros());
+    let (mut x_warm, mut x_loose, mut x_tight) =
+        (VarVector::zeros(), VarVector::zeros(), VarVector::zeros());
     let mut p_sym = VarMatrix::zeros();
     for s in 0..SEQUENCES {
         let n_rows = 7 + s % 25;
@@ -90,12 +91,23 @@ fn warm_path_agrees_with_clarabel_on_100k_qps() {
                     continue;
                 }
             }
-            let at = format!("sequence {s} step {step} rows {n_rows} ({:?})", outcome.path);
+            let at = format!(
+                "sequence {s} step {step} rows {n_rows} ({:?})",
+                outcome.path
+            );
             assert_eq!(outcome.status, QpStatus::Solved, "{at}");
             let loose_outcome = loose.solve(&problem, &mut x_loose);
             let tight_outcome = tight.solve(&problem, &mut x_tight);
-            assert_eq!(loose_outcome.status, QpStatus::Solved, "{at}: Clarabel (1e-9) did not solve");
-            assert_eq!(tight_outcome.status, QpStatus::Solved, "{at}: Clarabel (1e-12) did not solve");
+            assert_eq!(
+                loose_outcome.status,
+                QpStatus::Solved,
+                "{at}: Clarabel (1e-9) did not solve"
+            );
+            assert_eq!(
+                tight_outcome.status,
+                QpStatus::Solved,
+                "{at}: Clarabel (1e-12) did not solve"
+            );
 
             problem.symmetric_hessian_to(&mut p_sym);
             let r = kkt_residuals(
@@ -108,18 +120,42 @@ fn warm_path_agrees_with_clarabel_on_100k_qps() {
             );
             let violation = max_violation(&problem, &x_warm);
             assert!(violation <= 1e-9, "{at}: violation {violation:e}");
-            assert!(violation <= settings.warm_tol_feasibility, "{at}: violation {violation:e}");
-            assert!(r.stationarity <= settings.warm_tol_stationarity, "{at}: stationarity {:e}", r.stationarity);
-            assert!(r.min_multiplier >= 0.0, "{at}: multiplier {:e}", r.min_multiplier);
-            assert!(r.complementarity <= settings.warm_tol_stationarity, "{at}: complementarity {:e}", r.complementarity);
+            assert!(
+                violation <= settings.warm_tol_feasibility,
+                "{at}: violation {violation:e}"
+            );
+            assert!(
+                r.stationarity <= settings.warm_tol_stationarity,
+                "{at}: stationarity {:e}",
+                r.stationarity
+            );
+            assert!(
+                r.min_multiplier >= 0.0,
+                "{at}: multiplier {:e}",
+                r.min_multiplier
+            );
+            assert!(
+                r.complementarity <= settings.warm_tol_stationarity,
+                "{at}: complementarity {:e}",
+                r.complementarity
+            );
 
             let f_warm = objective(&p_sym, &problem, &x_warm);
             let excess_loose = f_warm - objective(&p_sym, &problem, &x_loose);
             let excess_tight = f_warm - objective(&p_sym, &problem, &x_tight);
-            assert!(excess_loose <= 1e-9, "{at}: objective above Clarabel's (1e-9) by {excess_loose:e}");
-            assert!(excess_tight <= 1e-9, "{at}: objective above Clarabel's (1e-12) by {excess_tight:e}");
+            assert!(
+                excess_loose <= 1e-9,
+                "{at}: objective above Clarabel's (1e-9) by {excess_loose:e}"
+            );
+            assert!(
+                excess_tight <= 1e-9,
+                "{at}: objective above Clarabel's (1e-12) by {excess_tight:e}"
+            );
             let distance_tight = (x_warm - x_tight).amax();
-            assert!(distance_tight <= 1e-5, "{at}: {distance_tight:e} from Clarabel's (1e-12) answer");
+            assert!(
+                distance_tight <= 1e-5,
+                "{at}: {distance_tight:e} from Clarabel's (1e-12) answer"
+            );
             let distance_loose = (x_warm - x_loose).amax();
 
             tally.worst_violation = tally.worst_violation.max(violation);
@@ -132,7 +168,10 @@ fn warm_path_agrees_with_clarabel_on_100k_qps() {
             tally.beyond_1e5_of_the_1e9_answer += usize::from(distance_loose > 1e-5);
         }
     }
-    println!("{tally:#?}\nelapsed {:.1} s", started.elapsed().as_secs_f64());
+    println!(
+        "{tally:#?}\nelapsed {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
     assert!(tally.solves >= 100_000);
     assert!(
         tally.warm + tally.warm_corrected > tally.solves / 2,

@@ -215,7 +215,7 @@ typedef struct SidestepLandingUpdateV1 {
     uint64_t tick;                 /* controller tick counter */
 } SidestepLandingUpdateV1;
 
-/* Controller -> monitor, "sidestep/telemetry", every tick (752 bytes). */
+/* Controller -> monitor, "sidestep/telemetry", every tick (776 bytes). */
 typedef struct SidestepTelemetryV1 {
 #ifdef __cplusplus
     static constexpr const char *IOX2_TYPE_NAME = SIDESTEP_TELEMETRY_V1_TYPE_NAME;
@@ -250,6 +250,9 @@ typedef struct SidestepTelemetryV1 {
     uint64_t qp_failures;
     uint64_t clarabel_ticks;
     uint64_t warm_ticks;
+    uint64_t targets_published;
+    uint64_t allocations_other_ticks;            /* heap allocations in the loop */
+    uint64_t allocations_clarabel_ticks;
 } SidestepTelemetryV1;
 
 /* The sizes the Rust side asserts; the binding test checks every offset too. */
@@ -261,7 +264,7 @@ SIDESTEP_STATIC_ASSERT(sizeof(SidestepGaitReferenceV1) == 440, "SidestepGaitRefe
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepObstaclesV1) == 1456, "SidestepObstaclesV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepJointTargetsV1) == 328, "SidestepJointTargetsV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepLandingUpdateV1) == 72, "SidestepLandingUpdateV1 size");
-SIDESTEP_STATIC_ASSERT(sizeof(SidestepTelemetryV1) == 752, "SidestepTelemetryV1 size");
+SIDESTEP_STATIC_ASSERT(sizeof(SidestepTelemetryV1) == 776, "SidestepTelemetryV1 size");
 SIDESTEP_STATIC_ASSERT(SIDESTEP_ALIGNOF(SidestepTelemetryV1) == 8, "SidestepTelemetryV1 alignment");
 
 #ifdef __cplusplus

@@ -238,7 +238,7 @@ class LandingUpdateV1(_Payload):
 
 
 class TelemetryV1(_Payload):
-    """Controller -> monitor, "sidestep/telemetry", every tick (752 bytes)."""
+    """Controller -> monitor, "sidestep/telemetry", every tick (776 bytes)."""
 
     IOX2_TYPE_NAME = "sidestep::TelemetryV1"
     _fields_ = [
@@ -272,6 +272,9 @@ class TelemetryV1(_Payload):
         ("qp_failures", _u64),
         ("clarabel_ticks", _u64),
         ("warm_ticks", _u64),
+        ("targets_published", _u64),
+        ("allocations_other_ticks", _u64),
+        ("allocations_clarabel_ticks", _u64),
     ]
 
 

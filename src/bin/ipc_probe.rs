@@ -109,6 +109,7 @@ fn run(args: &Args) -> Result<(), String> {
         name: "probe",
         max_publishers: args.max_publishers,
         max_subscribers: 4,
+        queue_depth: 1,
     };
     let pid = std::process::id();
     {

@@ -128,7 +128,11 @@ fn core_geometry(core1: &Core, core2: &Core, core1_T_core2: &Isometry3<f64>) -> 
                     distance_m,
                     p1,
                     p2,
-                    normal: if from_points { delta / distance_m } else { axis.normal },
+                    normal: if from_points {
+                        delta / distance_m
+                    } else {
+                        axis.normal
+                    },
                     degenerate: !from_points && axis.degenerate,
                 }
             }
@@ -171,13 +175,20 @@ fn closest_points(
         (Core::Segment { parry: s1, .. }, Core::Segment { parry: s2, .. }) => {
             let pos12 = to_pose(core1_T_core2);
             let s2_1 = s2.transformed(&pos12);
-            let (loc1, loc2) =
-                closest_points_segment_segment_with_locations_nD((&s1.a, &s1.b), (&s2_1.a, &s2_1.b));
-            Some((from_pvector(s1.point_at(&loc1)), from_pvector(s2_1.point_at(&loc2))))
+            let (loc1, loc2) = closest_points_segment_segment_with_locations_nD(
+                (&s1.a, &s1.b),
+                (&s2_1.a, &s2_1.b),
+            );
+            Some((
+                from_pvector(s1.point_at(&loc1)),
+                from_pvector(s2_1.point_at(&loc2)),
+            ))
         }
         (Core::Segment { half_m, .. }, Core::Cuboid { half_extents_m, .. }) => {
-            let a = core1_T_core2.inverse_transform_vector(&(-half_m - core1_T_core2.translation.vector));
-            let b = core1_T_core2.inverse_transform_vector(&(half_m - core1_T_core2.translation.vector));
+            let a = core1_T_core2
+                .inverse_transform_vector(&(-half_m - core1_T_core2.translation.vector));
+            let b = core1_T_core2
+                .inverse_transform_vector(&(half_m - core1_T_core2.translation.vector));
             let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
             Some((
                 core1_T_core2.transform_vector(&on_segment) + core1_T_core2.translation.vector,

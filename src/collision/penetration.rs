@@ -65,12 +65,18 @@ pub(super) fn best_separating_axis(
         }
     }
 
-    let both_segments = matches!(core1, Core::Segment { .. }) && matches!(core2, Core::Segment { .. });
+    let both_segments =
+        matches!(core1, Core::Segment { .. }) && matches!(core2, Core::Segment { .. });
     let mut arbitrary = false;
     if both_segments && !crossed {
         // Parallel segments, or a point: their Minkowski difference is a segment or a point,
         // which any perpendicular separates.
-        let line = dirs1.iter().take(count1).chain(dirs2.iter().take(count2)).next().copied();
+        let line = dirs1
+            .iter()
+            .take(count1)
+            .chain(dirs2.iter().take(count2))
+            .next()
+            .copied();
         match line {
             Some(line) => {
                 let off_line = center_offset - line * center_offset.dot(&line);
@@ -215,8 +221,14 @@ fn local_support(core: &Core, dir: &Vector3<f64>) -> Vector3<f64> {
                 Vector3::zeros()
             }
         }
-        Core::Cuboid { half_extents_m, .. } => {
-            half_extents_m.zip_map(dir, |h, d| if d > 0.0 { h } else if d < 0.0 { -h } else { 0.0 })
-        }
+        Core::Cuboid { half_extents_m, .. } => half_extents_m.zip_map(dir, |h, d| {
+            if d > 0.0 {
+                h
+            } else if d < 0.0 {
+                -h
+            } else {
+                0.0
+            }
+        }),
     }
 }

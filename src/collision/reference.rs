@@ -115,11 +115,12 @@ pub fn box_box_distance(
     pose2: &Isometry3<f64>,
     half2: &Vector3<f64>,
 ) -> f64 {
-    let one_way = |pa: &Isometry3<f64>, ha: &Vector3<f64>, pb: &Isometry3<f64>, hb: &Vector3<f64>| {
-        box_edges(pa, ha)
-            .iter()
-            .map(|(a, b)| segment_posed_box_distance(a, b, pb, hb))
-            .fold(f64::INFINITY, f64::min)
-    };
+    let one_way =
+        |pa: &Isometry3<f64>, ha: &Vector3<f64>, pb: &Isometry3<f64>, hb: &Vector3<f64>| {
+            box_edges(pa, ha)
+                .iter()
+                .map(|(a, b)| segment_posed_box_distance(a, b, pb, hb))
+                .fold(f64::INFINITY, f64::min)
+        };
     one_way(pose1, half1, pose2, half2).min(one_way(pose2, half2, pose1, half1))
 }

@@ -2,9 +2,9 @@
 //!
 //! Along the segment p(t) = a + t (b − a), t ∈ [0, 1], the squared distance to the box
 //! Σᵢ max(0, |pᵢ(t)| − hᵢ)² is a quadratic in t between the (at most six) parameters where
-//! the segment crosses a face plane. Minimising each piece exactly and keeping the best
-//! gives the distance to rounding, about four times faster than GJK on the same pair
-//! (see benches/distances.rs). Fixed-size arrays only: no allocation, no panic.
+//! the segment crosses a face plane. The piece holding the minimum is found from the sign
+//! of the slope at those parameters and minimised exactly, so the distance is exact to
+//! rounding. Fixed-size arrays only: no allocation, no panic.
 
 use nalgebra::Vector3;
 
@@ -38,19 +38,21 @@ pub(super) fn closest_points_segment_box(
     }
     ends.sort_unstable_by(f64::total_cmp);
 
-    let mut best_t = 0.0;
-    let mut best_sq = squared_distance(&(a + d * best_t), half_extents);
-    for window in ends.windows(2) {
-        let (lo, hi) = match window {
-            [lo, hi] => (*lo, *hi),
-            _ => continue,
-        };
-        let t = piece_minimiser(a, &d, half_extents, lo, hi);
-        let sq = squared_distance(&(a + d * t), half_extents);
-        if sq < best_sq {
-            best_sq = sq;
-            best_t = t;
+    // The squared distance to a convex set is convex and C¹, so its derivative
+    // 2 (p − clamp(p))·d is nondecreasing: the minimum is at 0, at 1, or inside the first
+    // interval whose right end has a nonnegative slope.
+    let mut best_t = 1.0;
+    let mut lo = 0.0;
+    for &hi in &ends {
+        if slope(a, &d, half_extents, hi) >= 0.0 {
+            best_t = if hi > lo {
+                piece_minimiser(a, &d, half_extents, lo, hi)
+            } else {
+                hi
+            };
+            break;
         }
+        lo = hi;
     }
     let on_segment = a + d * best_t;
     let on_box = on_segment.zip_map(half_extents, |x, h| x.clamp(-h, h));
@@ -59,7 +61,13 @@ pub(super) fn closest_points_segment_box(
 
 /// Minimiser over [lo, hi] of the quadratic piece of the squared distance whose active
 /// faces are those outside of which the segment lies at the middle of the interval.
-fn piece_minimiser(a: &Vector3<f64>, d: &Vector3<f64>, half_extents: &Vector3<f64>, lo: f64, hi: f64) -> f64 {
+fn piece_minimiser(
+    a: &Vector3<f64>,
+    d: &Vector3<f64>,
+    half_extents: &Vector3<f64>,
+    lo: f64,
+    hi: f64,
+) -> f64 {
     let mid = 0.5 * (lo + hi);
     // Σ (offsetᵢ + t dᵢ)² over active axes = q2 t² + q1 t + const.
     let (mut q2, mut q1) = (0.0, 0.0);
@@ -82,9 +90,11 @@ fn piece_minimiser(a: &Vector3<f64>, d: &Vector3<f64>, half_extents: &Vector3<f6
     }
 }
 
-/// Squared distance (m²) from the point to the box.
-fn squared_distance(p: &Vector3<f64>, half_extents: &Vector3<f64>) -> f64 {
-    p.zip_map(half_extents, |x, h| (x.abs() - h).max(0.0)).norm_squared()
+/// Half the derivative of the squared distance along the segment at parameter t.
+fn slope(a: &Vector3<f64>, d: &Vector3<f64>, half_extents: &Vector3<f64>, t: f64) -> f64 {
+    let p = a + d * t;
+    let outside = p.zip_map(half_extents, |x, h| x - x.clamp(-h, h));
+    outside.dot(d)
 }
 
 #[cfg(test)]

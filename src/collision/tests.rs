@@ -88,7 +88,10 @@ fn reference_core(shape: &VolumeShape, pelvis_T_frame: &Isometry3<f64>) -> (RefC
         VolumeShape::OrientedBox {
             frame_T_box,
             half_extents_m,
-        } => (RefCore::Box(pelvis_T_frame * frame_T_box, *half_extents_m), 0.0),
+        } => (
+            RefCore::Box(pelvis_T_frame * frame_T_box, *half_extents_m),
+            0.0,
+        ),
     }
 }
 
@@ -105,9 +108,8 @@ fn reference_distance(
         (RefCore::Segment(a1, b1), RefCore::Segment(a2, b2)) => {
             segment_segment_distance(a1, b1, a2, b2)
         }
-        (RefCore::Segment(a, b), RefCore::Box(p, h)) | (RefCore::Box(p, h), RefCore::Segment(a, b)) => {
-            segment_posed_box_distance(a, b, p, h)
-        }
+        (RefCore::Segment(a, b), RefCore::Box(p, h))
+        | (RefCore::Box(p, h), RefCore::Segment(a, b)) => segment_posed_box_distance(a, b, p, h),
         (RefCore::Box(p1, h1), RefCore::Box(p2, h2)) => box_box_distance(p1, h1, p2, h2),
     };
     (core, r1 + r2)
@@ -128,8 +130,17 @@ fn geometry(
 
 fn assert_finite_unit(g: &PairGeometry) -> Result<(), TestCaseError> {
     prop_assert!(g.distance_m.is_finite());
-    prop_assert!(g.p1_pelvis.coords.iter().chain(g.p2_pelvis.coords.iter()).all(|x| x.is_finite()));
-    prop_assert!((g.normal_pelvis.norm() - 1.0).abs() < 1e-12, "normal {:?}", g.normal_pelvis);
+    prop_assert!(g
+        .p1_pelvis
+        .coords
+        .iter()
+        .chain(g.p2_pelvis.coords.iter())
+        .all(|x| x.is_finite()));
+    prop_assert!(
+        (g.normal_pelvis.norm() - 1.0).abs() < 1e-12,
+        "normal {:?}",
+        g.normal_pelvis
+    );
     Ok(())
 }
 
@@ -234,7 +245,10 @@ proptest! {
 /// Half-width (m) of a reference core's projection on the unit `u`, and its centre.
 fn projection(core: &RefCore, u: &Vector3<f64>) -> (f64, f64) {
     match core {
-        RefCore::Segment(a, b) => ((b - a).dot(u).abs() / 2.0, a.coords.dot(u) / 2.0 + b.coords.dot(u) / 2.0),
+        RefCore::Segment(a, b) => (
+            (b - a).dot(u).abs() / 2.0,
+            a.coords.dot(u) / 2.0 + b.coords.dot(u) / 2.0,
+        ),
         RefCore::Box(p, h) => {
             let u_box = p.rotation.inverse_transform_vector(u);
             (h.dot(&u_box.abs()), p.translation.vector.dot(u))
@@ -259,7 +273,11 @@ fn sampled_depth(c1: &RefCore, c2: &RefCore) -> f64 {
     for i in 0..count {
         let z = 1.0 - 2.0 * (i as f64 + 0.5) / count as f64;
         let r = (1.0 - z * z).sqrt();
-        let u = Vector3::new(r * (golden * i as f64).cos(), r * (golden * i as f64).sin(), z);
+        let u = Vector3::new(
+            r * (golden * i as f64).cos(),
+            r * (golden * i as f64).sin(),
+            z,
+        );
         let o = overlap(&u);
         if o < best_overlap {
             best_overlap = o;
@@ -320,13 +338,21 @@ fn crossing_capsules_push_apart_along_the_common_perpendicular() {
     };
     let (g, _) = geometry(&s1, &Isometry3::identity(), &s2, &Isometry3::identity());
     assert!((g.distance_m + 0.05).abs() < 1e-12, "{}", g.distance_m);
-    assert!((g.normal_pelvis.z.abs() - 1.0).abs() < 1e-12, "{:?}", g.normal_pelvis);
+    assert!(
+        (g.normal_pelvis.z.abs() - 1.0).abs() < 1e-12,
+        "{:?}",
+        g.normal_pelvis
+    );
     // Slightly above: no longer a tie, the normal points up.
     let up = Isometry3::translation(0.0, 0.0, 1e-3);
     let (g, degenerate) = geometry(&s1, &up, &s2, &Isometry3::identity());
     assert!(!degenerate);
     assert!((g.distance_m + 0.049).abs() < 1e-12, "{}", g.distance_m);
-    assert!((g.normal_pelvis - Vector3::z()).norm() < 1e-9, "{:?}", g.normal_pelvis);
+    assert!(
+        (g.normal_pelvis - Vector3::z()).norm() < 1e-9,
+        "{:?}",
+        g.normal_pelvis
+    );
 }
 
 #[test]
@@ -336,7 +362,12 @@ fn coincident_spheres_are_degenerate_but_finite() {
         b_m: Point3::new(0.01, 0.02, 0.03),
         radius_m: 0.02,
     };
-    let (g, degenerate) = geometry(&sphere, &Isometry3::identity(), &sphere, &Isometry3::identity());
+    let (g, degenerate) = geometry(
+        &sphere,
+        &Isometry3::identity(),
+        &sphere,
+        &Isometry3::identity(),
+    );
     assert!(degenerate);
     assert!((g.distance_m + 0.04).abs() < 1e-15);
     assert!((g.normal_pelvis.norm() - 1.0).abs() < 1e-15);
@@ -377,23 +408,37 @@ fn volumes_reject_bad_sizes() {
         b_m: Point3::origin(),
         radius_m: -0.01,
     };
-    assert!(matches!(CollisionVolume::new(&bad_radius), Err(VolumeError::Negative { .. })));
+    assert!(matches!(
+        CollisionVolume::new(&bad_radius),
+        Err(VolumeError::Negative { .. })
+    ));
     let nan_center = VolumeShape::RoundBox {
         center_m: Point3::new(f64::NAN, 0.0, 0.0),
         half_extents_m: Vector3::zeros(),
         radius_m: 0.0,
     };
-    assert!(matches!(CollisionVolume::new(&nan_center), Err(VolumeError::NonFinite { .. })));
+    assert!(matches!(
+        CollisionVolume::new(&nan_center),
+        Err(VolumeError::NonFinite { .. })
+    ));
     let good = VolumeShape::OrientedBox {
         frame_T_box: Isometry3::translation(0.1, 0.0, 0.0),
         half_extents_m: Vector3::new(0.01, 0.02, 0.09),
     };
     let mut v = CollisionVolume::new(&good).unwrap();
-    let err = v.set_oriented_box(&Isometry3::identity(), &Vector3::new(0.01, f64::INFINITY, 0.0));
+    let err = v.set_oriented_box(
+        &Isometry3::identity(),
+        &Vector3::new(0.01, f64::INFINITY, 0.0),
+    );
     assert!(matches!(err, Err(VolumeError::NonFinite { .. })));
-    assert_eq!(v.shape(), &good, "a refused update leaves the volume unchanged");
+    assert_eq!(
+        v.shape(),
+        &good,
+        "a refused update leaves the volume unchanged"
+    );
     let moved = Isometry3::translation(0.2, 0.0, 0.0);
-    v.set_oriented_box(&moved, &Vector3::new(0.01, 0.02, 0.09)).unwrap();
+    v.set_oriented_box(&moved, &Vector3::new(0.01, 0.02, 0.09))
+        .unwrap();
     assert_eq!(v.center_m(), Point3::new(0.2, 0.0, 0.0));
 }
 
@@ -428,4 +473,3 @@ fn damper_is_zero_at_d_s_and_refuses_bad_parameters() {
     assert_eq!(velocity_damper_rhs(0.0, 0.05, 0.05, 1.0), None);
     assert_eq!(velocity_damper_rhs(f64::NAN, 0.01, 0.05, 1.0), None);
 }
-

@@ -67,7 +67,9 @@ pub enum VolumeError {
         value: f64,
     },
     /// A size or coordinate exceeds [`MAX_EXTENT_M`].
-    #[error("collision volume field `{field}` is {value} m: its magnitude must be ≤ {MAX_EXTENT_M} m")]
+    #[error(
+        "collision volume field `{field}` is {value} m: its magnitude must be ≤ {MAX_EXTENT_M} m"
+    )]
     TooLarge {
         /// Which field.
         field: &'static str,
@@ -86,9 +88,15 @@ pub enum VolumeError {
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Core {
     /// Segment from −half_m to +half_m.
-    Segment { half_m: Vector3<f64>, parry: Segment },
+    Segment {
+        half_m: Vector3<f64>,
+        parry: Segment,
+    },
     /// Axis-aligned box centred on the core origin.
-    Cuboid { half_extents_m: Vector3<f64>, parry: Cuboid },
+    Cuboid {
+        half_extents_m: Vector3<f64>,
+        parry: Cuboid,
+    },
 }
 
 /// A shape prepared once at start-up (parry shape + local offset); cheap to query.

@@ -26,7 +26,12 @@ pub struct FootRectangle {
 impl FootRectangle {
     /// The paper's foot: 0.14 × 0.09 m, x from −0.06 to 0.08 m, 0.04 m thick
     /// (`config/coman.toml` foot volumes).
-    pub const PAPER: FootRectangle = FootRectangle { x_min_m: -0.06, x_max_m: 0.08, half_width_m: 0.045, height_m: 0.04 };
+    pub const PAPER: FootRectangle = FootRectangle {
+        x_min_m: -0.06,
+        x_max_m: 0.08,
+        half_width_m: 0.045,
+        height_m: 0.04,
+    };
 
     /// Centre of the rectangle in the sole frame (m): the ZMP reference point.
     pub fn center_sole_m(&self) -> Vector2<f64> {
@@ -103,14 +108,22 @@ impl ObstacleBox {
 
     /// Height range `(bottom, top)` of the box (m, world z).
     pub fn z_range_m(&self) -> (f64, f64) {
-        (self.center_m.z - 0.5 * self.size_m.z, self.center_m.z + 0.5 * self.size_m.z)
+        (
+            self.center_m.z - 0.5 * self.size_m.z,
+            self.center_m.z + 0.5 * self.size_m.z,
+        )
     }
 }
 
 /// Whether a foot landing at `landing` would come within `margin_m` of any obstacle:
 /// the sole rectangle inflated by `margin_m` meets an obstacle footprint, and the
 /// obstacle reaches below the foot's top plus the margin. Arms landing modification.
-pub fn landing_near_obstacle(rect: &FootRectangle, landing: &Footstep, obstacles: &[ObstacleBox], margin_m: f64) -> bool {
+pub fn landing_near_obstacle(
+    rect: &FootRectangle,
+    landing: &Footstep,
+    obstacles: &[ObstacleBox],
+    margin_m: f64,
+) -> bool {
     let foot = rect.corners_world(landing);
     obstacles.iter().any(|o| {
         let (bottom_m, top_m) = o.z_range_m();
@@ -150,22 +163,30 @@ fn separated(a: &[Vector2<f64>], b: &[Vector2<f64>]) -> bool {
 }
 
 fn project(points: &[Vector2<f64>], axis: &Vector2<f64>) -> (f64, f64) {
-    points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        let d = p.dot(axis);
-        (lo.min(d), hi.max(d))
-    })
+    points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            let d = p.dot(axis);
+            (lo.min(d), hi.max(d))
+        })
 }
 
 /// Closed polygon edges `(v_i, v_{i+1})`.
 fn edges(poly: &[Vector2<f64>]) -> impl Iterator<Item = (Vector2<f64>, Vector2<f64>)> + '_ {
-    poly.iter().zip(poly.iter().cycle().skip(1)).map(|(a, b)| (*a, *b))
+    poly.iter()
+        .zip(poly.iter().cycle().skip(1))
+        .map(|(a, b)| (*a, *b))
 }
 
 /// Distance from `p` to the segment `s0`–`s1` (m).
 pub fn point_segment_distance_m(p: &Vector2<f64>, s0: &Vector2<f64>, s1: &Vector2<f64>) -> f64 {
     let e = s1 - s0;
     let len2 = e.norm_squared();
-    let t = if len2 > 0.0 { ((p - s0).dot(&e) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        ((p - s0).dot(&e) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (p - (s0 + e * t)).norm()
 }
 

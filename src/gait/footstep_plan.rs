@@ -102,10 +102,18 @@ impl FootstepPlan {
         };
         let half = 0.5 * spec.feet.initial_spacing_m;
         let side = |leg: usize| if leg == 0 { 1.0 } else { -1.0 };
-        let initial = [0, 1].map(|leg| Footstep { position_m: Vector2::new(0.0, side(leg) * half), yaw_rad: 0.0 });
+        let initial = [0, 1].map(|leg| Footstep {
+            position_m: Vector2::new(0.0, side(leg) * half),
+            yaw_rad: 0.0,
+        });
         let first = spec.feet.first_swing_leg.index();
         let mut x_m = 0.0;
-        let mut offsets: Vec<(f64, f64)> = spec.footsteps.steps.iter().map(|s| (s.length_m, s.inward_m)).collect();
+        let mut offsets: Vec<(f64, f64)> = spec
+            .footsteps
+            .steps
+            .iter()
+            .map(|s| (s.length_m, s.inward_m))
+            .collect();
         if spec.footsteps.closing_step {
             offsets.push((0.0, 0.0));
         }
@@ -119,13 +127,22 @@ impl FootstepPlan {
                 let lift_tick = ticks.hold + ticks.double_support + k as u64 * cycle;
                 PlannedStep {
                     leg,
-                    pose: Footstep { position_m: Vector2::new(x_m, side(leg) * (half - inward_m)), yaw_rad: 0.0 },
+                    pose: Footstep {
+                        position_m: Vector2::new(x_m, side(leg) * (half - inward_m)),
+                        yaw_rad: 0.0,
+                    },
                     lift_tick,
                     land_tick: lift_tick + ticks.single_support,
                 }
             })
             .collect();
-        FootstepPlan { initial, planned: steps.clone(), current: steps, ticks, period_s: t.period_s }
+        FootstepPlan {
+            initial,
+            planned: steps.clone(),
+            current: steps,
+            ticks,
+            period_s: t.period_s,
+        }
     }
 
     /// Number of steps, the closing step included.
@@ -146,7 +163,10 @@ impl FootstepPlan {
     /// Last tick of the run (end of the closing hold).
     pub fn end_tick(&self) -> u64 {
         let t = &self.ticks;
-        t.hold + self.current.len() as u64 * (t.double_support + t.single_support) + t.double_support + t.final_hold
+        t.hold
+            + self.current.len() as u64 * (t.double_support + t.single_support)
+            + t.double_support
+            + t.final_hold
     }
 
     /// Initial foot of `leg` (world).
@@ -208,9 +228,15 @@ impl FootstepPlan {
         if k < self.current.len() as u64 {
             let w = r % cycle;
             return if w < t.double_support {
-                Phase::Transfer { next: k as usize, elapsed: w }
+                Phase::Transfer {
+                    next: k as usize,
+                    elapsed: w,
+                }
             } else {
-                Phase::Swing { step: k as usize, elapsed: w - t.double_support }
+                Phase::Swing {
+                    step: k as usize,
+                    elapsed: w - t.double_support,
+                }
             };
         }
         let r2 = r - self.current.len() as u64 * cycle;
@@ -233,11 +259,18 @@ impl FootstepPlan {
 
     /// Moves step `k` and every later step by `shift_m` (world xy); landing
     /// modification, paper eq 31. The timeline is unchanged.
-    pub fn apply_landing_shift(&mut self, k: usize, shift_m: &Vector2<f64>) -> Result<(), LandingShiftError> {
+    pub fn apply_landing_shift(
+        &mut self,
+        k: usize,
+        shift_m: &Vector2<f64>,
+    ) -> Result<(), LandingShiftError> {
         if !(shift_m.x.is_finite() && shift_m.y.is_finite()) {
             return Err(LandingShiftError::NotFinite);
         }
-        let later = self.current.get_mut(k..).ok_or(LandingShiftError::UnknownStep)?;
+        let later = self
+            .current
+            .get_mut(k..)
+            .ok_or(LandingShiftError::UnknownStep)?;
         if later.is_empty() {
             return Err(LandingShiftError::UnknownStep);
         }

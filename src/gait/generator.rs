@@ -22,7 +22,10 @@ use super::zmp_reference::zmp_reference_at;
 pub enum GaitError {
     /// The scenario does not validate.
     #[error("scenario {name:?} is invalid: {problems:?}")]
-    InvalidSpec { name: String, problems: Vec<Problem> },
+    InvalidSpec {
+        name: String,
+        problems: Vec<Problem>,
+    },
     /// The preview gains cannot be computed.
     #[error("preview control: {0}")]
     Preview(#[from] PreviewError),
@@ -64,12 +67,21 @@ impl GaitGenerator {
     pub fn new(spec: &ScenarioSpec) -> Result<Self, GaitError> {
         let problems = validate(spec);
         if !problems.is_empty() {
-            return Err(GaitError::InvalidSpec { name: spec.name.clone(), problems });
+            return Err(GaitError::InvalidSpec {
+                name: spec.name.clone(),
+                problems,
+            });
         }
         let plan = FootstepPlan::from_spec(spec);
         let dt = spec.timing.period_s;
         let n = (spec.preview.horizon_s / dt).round().max(1.0) as usize;
-        let gains = PreviewGains::new(dt, spec.body.com_height_m, spec.preview.q, spec.preview.r, n)?;
+        let gains = PreviewGains::new(
+            dt,
+            spec.body.com_height_m,
+            spec.preview.q,
+            spec.preview.r,
+            n,
+        )?;
         let rect = FootRectangle::PAPER;
         let start = zmp_reference_at(&plan, &rect, 0);
         let mut preview = PreviewController::new(gains, start);
@@ -116,7 +128,12 @@ impl GaitGenerator {
             Some((k, _, step)) if self.armed_step != Some(k) => {
                 self.armed_step = Some(k);
                 self.armed = self.landing_modification
-                    && landing_near_obstacle(&self.rect, &step.pose, &self.obstacles, self.landing_margin_m);
+                    && landing_near_obstacle(
+                        &self.rect,
+                        &step.pose,
+                        &self.obstacles,
+                        self.landing_margin_m,
+                    );
             }
             Some(_) => {}
             None => self.armed = false,
@@ -139,7 +156,8 @@ impl GaitGenerator {
         let offset_world = rotate(yaw, &self.pelvis_offset_m);
         let pelvis_xy = com - offset_world;
         let omega = Vector3::new(0.0, 0.0, yaw_rate);
-        let pelvis_vel = Vector3::new(com_vel.x, com_vel.y, 0.0) - omega.cross(&Vector3::new(offset_world.x, offset_world.y, 0.0));
+        let pelvis_vel = Vector3::new(com_vel.x, com_vel.y, 0.0)
+            - omega.cross(&Vector3::new(offset_world.x, offset_world.y, 0.0));
         let world_t_pelvis = Isometry3::from_parts(
             Translation3::new(pelvis_xy.x, pelvis_xy.y, self.pelvis_height_m),
             UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
@@ -163,7 +181,8 @@ impl GaitGenerator {
             let world_t_sole = pose_of(f);
             let w_sole = Vector3::new(0.0, 0.0, f.yaw_rate_rad_s);
             let r = f.position_m - world_t_pelvis.translation.vector;
-            let v_rel = r_pelvis.inverse_transform_vector(&(f.velocity_m_s - pelvis_vel - omega.cross(&r)));
+            let v_rel =
+                r_pelvis.inverse_transform_vector(&(f.velocity_m_s - pelvis_vel - omega.cross(&r)));
             let w_rel = r_pelvis.inverse_transform_vector(&(w_sole - omega));
             if let (Some(wt), Some(ww), Some(pt), Some(pw)) = (
                 out.world_T_sole_des.get_mut(leg),
@@ -186,11 +205,14 @@ impl GaitGenerator {
 
         let last = self.plan.footsteps().last().map(|s| s.pose);
         let support_foot = match phase {
-            Phase::Swing { step: k, .. } | Phase::Transfer { next: k, .. } => self.plan.support_footstep(k),
+            Phase::Swing { step: k, .. } | Phase::Transfer { next: k, .. } => {
+                self.plan.support_footstep(k)
+            }
             Phase::InitialHold => self.plan.support_footstep(0),
             Phase::FinalTransfer { .. } | Phase::FinalHold => last,
         };
-        out.world_T_support_sole = support_foot.map_or_else(Isometry3::identity, |f| standing_pose(&f));
+        out.world_T_support_sole =
+            support_foot.map_or_else(Isometry3::identity, |f| standing_pose(&f));
         out.landing_target_world_m = self
             .plan
             .footstep(step_index)
@@ -213,7 +235,11 @@ impl GaitGenerator {
 
     /// Moves step `step_index` and every later step by `shift_m` (world xy) and
     /// re-plans the CoM; refused for steps that have landed. Hot path.
-    pub fn apply_landing_update(&mut self, step_index: usize, shift_m: &Vector2<f64>) -> Result<(), LandingShiftError> {
+    pub fn apply_landing_update(
+        &mut self,
+        step_index: usize,
+        shift_m: &Vector2<f64>,
+    ) -> Result<(), LandingShiftError> {
         let first_open = match self.plan.phase_at(self.tick) {
             Phase::InitialHold => 0,
             Phase::Transfer { next, .. } => next,
@@ -228,14 +254,24 @@ impl GaitGenerator {
         }
         self.plan.apply_landing_shift(step_index, shift_m)?;
         let (plan, rect, tick) = (&self.plan, &self.rect, self.tick);
-        self.preview.refill(|j| zmp_reference_at(plan, rect, tick + j));
+        self.preview
+            .refill(|j| zmp_reference_at(plan, rect, tick + j));
         Ok(())
     }
 
     /// Sets the landing target of `step_index` to `target_m` (world xy), shifting every
     /// later step by the same amount (the absolute form of eq 31's D_k).
-    pub fn set_landing_target(&mut self, step_index: usize, target_m: &Vector2<f64>) -> Result<(), LandingShiftError> {
-        let current = self.plan.footstep(step_index).ok_or(LandingShiftError::UnknownStep)?.pose.position_m;
+    pub fn set_landing_target(
+        &mut self,
+        step_index: usize,
+        target_m: &Vector2<f64>,
+    ) -> Result<(), LandingShiftError> {
+        let current = self
+            .plan
+            .footstep(step_index)
+            .ok_or(LandingShiftError::UnknownStep)?
+            .pose
+            .position_m;
         self.apply_landing_update(step_index, &(target_m - current))
     }
 

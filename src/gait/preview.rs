@@ -7,7 +7,10 @@
 //! `u_k = −G_i Σ e − G_x x_k − Σ_{j=1..N} G_p(j) p_ref(k + j)`. The future references
 //! live in a ring buffer sized at start-up; `advance` never allocates or panics.
 
-use nalgebra::{Matrix1, Matrix3, Matrix3x2, Matrix4, RowVector2, RowVector3, RowVector4, Vector2, Vector3, Vector4};
+use nalgebra::{
+    Matrix1, Matrix3, Matrix3x2, Matrix4, RowVector2, RowVector3, RowVector4, Vector2, Vector3,
+    Vector4,
+};
 
 /// Standard gravity (m/s²) for the cart-table model.
 pub const GRAVITY_M_S2: f64 = 9.81;
@@ -112,7 +115,16 @@ impl PreviewGains {
             g_p.push((bt.transpose() * x)[0] / s);
             x = ac.transpose() * x;
         }
-        Ok(PreviewGains { a, b, c, g_i, g_x, g_p, p, iterations })
+        Ok(PreviewGains {
+            a,
+            b,
+            c,
+            g_i,
+            g_x,
+            g_p,
+            p,
+            iterations,
+        })
     }
 
     /// Residual of the Riccati equation, ‖P − (Q + AᵀPA − AᵀPB (R + BᵀPB)⁻¹ BᵀPA)‖ / ‖P‖,
@@ -123,7 +135,8 @@ impl PreviewGains {
         qt[(0, 0)] = q;
         let p = self.p;
         let s = Matrix1::new(r) + bt.transpose() * p * bt;
-        let rhs = qt + at.transpose() * p * at - at.transpose() * p * bt * (bt.transpose() * p * at) / s[0];
+        let rhs = qt + at.transpose() * p * at
+            - at.transpose() * p * bt * (bt.transpose() * p * at) / s[0];
         (p - rhs).norm() / p.norm()
     }
 
@@ -131,7 +144,8 @@ impl PreviewGains {
     pub fn augmented(&self) -> (Matrix4<f64>, Vector4<f64>) {
         let mut at = Matrix4::zeros();
         at[(0, 0)] = 1.0;
-        at.fixed_view_mut::<1, 3>(0, 1).copy_from(&(self.c * self.a));
+        at.fixed_view_mut::<1, 3>(0, 1)
+            .copy_from(&(self.c * self.a));
         at.fixed_view_mut::<3, 3>(1, 1).copy_from(&self.a);
         let mut bt = Vector4::zeros();
         bt[0] = (self.c * self.b)[0];
@@ -172,7 +186,11 @@ impl PreviewController {
         // the jerk at rest on a constant reference at `com_xy_m` is exactly zero.
         let tail = gains.g_x[0] + gains.g_p.iter().sum::<f64>();
         PreviewController {
-            error_sum_m: if gains.g_i != 0.0 { -com_xy_m * (tail / gains.g_i) } else { Vector2::zeros() },
+            error_sum_m: if gains.g_i != 0.0 {
+                -com_xy_m * (tail / gains.g_i)
+            } else {
+                Vector2::zeros()
+            },
             gains,
             state,
             current_ref_m: com_xy_m,

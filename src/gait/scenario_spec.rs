@@ -34,7 +34,12 @@ pub struct ScenarioError {
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let n = self.problems.len();
-        writeln!(f, "scenario {}: {n} problem{}", self.file.display(), if n == 1 { "" } else { "s" })?;
+        writeln!(
+            f,
+            "scenario {}: {n} problem{}",
+            self.file.display(),
+            if n == 1 { "" } else { "s" }
+        )?;
         for p in &self.problems {
             writeln!(f, "  {}: {}: {}", self.file.display(), p.key, p.reason)?;
         }
@@ -239,7 +244,10 @@ impl ScenarioSpec {
         if problems.is_empty() {
             Ok(spec)
         } else {
-            Err(ScenarioError { file: file.to_path_buf(), problems })
+            Err(ScenarioError {
+                file: file.to_path_buf(),
+                problems,
+            })
         }
     }
 }
@@ -249,26 +257,36 @@ pub fn load_scenario(path: impl AsRef<Path>) -> Result<ScenarioSpec, ScenarioErr
     let path = path.as_ref();
     let source = std::fs::read_to_string(path).map_err(|e| ScenarioError {
         file: path.to_path_buf(),
-        problems: vec![Problem { key: "(file)".into(), reason: format!("cannot read: {e}") }],
+        problems: vec![Problem {
+            key: "(file)".into(),
+            reason: format!("cannot read: {e}"),
+        }],
     })?;
     ScenarioSpec::from_toml_str(&source, path)
 }
 
 /// The crate's scenario folder, `config/scenarios/` under the package root.
 pub fn scenarios_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("config").join("scenarios")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("config")
+        .join("scenarios")
 }
 
 /// Loads `dir/<name>.toml` and checks that its `name` key equals `name`.
 pub fn load_scenario_named(dir: &Path, name: &str) -> Result<ScenarioSpec, ScenarioError> {
     let valid = !name.is_empty()
-        && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
     if !valid {
         return Err(ScenarioError {
             file: dir.join(name),
             problems: vec![Problem {
                 key: "(name)".into(),
-                reason: format!("{name:?} is not a scenario name ([a-z0-9_]+); known: {:?}", list_scenarios(dir)),
+                reason: format!(
+                    "{name:?} is not a scenario name ([a-z0-9_]+); known: {:?}",
+                    list_scenarios(dir)
+                ),
             }],
         });
     }
@@ -319,23 +337,41 @@ fn key_at(source: &str, span: Option<std::ops::Range<usize>>, message: &str) -> 
     let before = source.get(..start).unwrap_or("");
     let line_no = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let line_end = source.get(start..).and_then(|s| s.find('\n')).map_or(source.len(), |i| start + i);
+    let line_end = source
+        .get(start..)
+        .and_then(|s| s.find('\n'))
+        .map_or(source.len(), |i| start + i);
     let line = source.get(line_start..line_end).unwrap_or("");
     // A missing key is reported on its table's header line.
     let header = |l: &str| l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
     let table = if line.trim_start().starts_with('[') {
         Some(header(line.trim()))
     } else {
-        before.lines().rev().map(str::trim).find(|l| l.starts_with('[')).map(header)
+        before
+            .lines()
+            .rev()
+            .map(str::trim)
+            .find(|l| l.starts_with('['))
+            .map(header)
     };
-    let missing = message.strip_prefix("missing field `").and_then(|m| m.split('`').next());
+    let missing = message
+        .strip_prefix("missing field `")
+        .and_then(|m| m.split('`').next());
     // The span itself when it is a bare key (unknown field), else the key whose `=`
     // is nearest before the error column (bad value).
-    let span_text = source.get(span.clone()).unwrap_or("").trim().trim_matches('"');
-    let followed_by_equals = source.get(span.end..).is_some_and(|rest| rest.trim_start().starts_with('='));
+    let span_text = source
+        .get(span.clone())
+        .unwrap_or("")
+        .trim()
+        .trim_matches('"');
+    let followed_by_equals = source
+        .get(span.end..)
+        .is_some_and(|rest| rest.trim_start().starts_with('='));
     let bare = followed_by_equals
         && !span_text.is_empty()
-        && span_text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        && span_text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
     let head = line.get(..start - line_start).unwrap_or(line);
     let key = if let Some(m) = missing {
         m

@@ -12,7 +12,10 @@ struct Problems(Vec<Problem>);
 
 impl Problems {
     fn push(&mut self, key: impl Into<String>, reason: impl Into<String>) {
-        self.0.push(Problem { key: key.into(), reason: reason.into() });
+        self.0.push(Problem {
+            key: key.into(),
+            reason: reason.into(),
+        });
     }
 
     /// Finite and inside `[min, max]`.
@@ -27,7 +30,10 @@ impl Problems {
     /// Finite, > 0 and ≤ `max`.
     fn positive(&mut self, key: &str, value: f64, max: f64) {
         if !value.is_finite() || value <= 0.0 || value > max {
-            self.push(key, format!("{value} must be a finite number in (0, {max}]"));
+            self.push(
+                key,
+                format!("{value} must be a finite number in (0, {max}]"),
+            );
         }
     }
 
@@ -36,7 +42,10 @@ impl Problems {
         if value.is_finite() && period.is_finite() && period > 0.0 && value >= 0.0 {
             let n = value / period;
             if (n - n.round()).abs() > 1e-6 {
-                self.push(key, format!("{value} s is not a whole number of periods ({period} s)"));
+                self.push(
+                    key,
+                    format!("{value} s is not a whole number of periods ({period} s)"),
+                );
             }
         }
     }
@@ -54,9 +63,15 @@ impl Problems {
 pub fn validate(spec: &ScenarioSpec) -> Vec<Problem> {
     let mut p = Problems(Vec::new());
     let valid_name = !spec.name.is_empty()
-        && spec.name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+        && spec
+            .name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
     if !valid_name {
-        p.push("name", format!("{:?} must be non-empty [a-z0-9_]", spec.name));
+        p.push(
+            "name",
+            format!("{:?} must be non-empty [a-z0-9_]", spec.name),
+        );
     }
     p.range("landing_margin_m", spec.landing_margin_m, 0.0, 0.1);
 
@@ -75,7 +90,10 @@ pub fn validate(spec: &ScenarioSpec) -> Vec<Problem> {
     ] {
         p.whole_periods(key, v, t.period_s);
     }
-    if t.initial_hold_s.is_finite() && spec.preview.horizon_s.is_finite() && t.initial_hold_s <= spec.preview.horizon_s {
+    if t.initial_hold_s.is_finite()
+        && spec.preview.horizon_s.is_finite()
+        && t.initial_hold_s <= spec.preview.horizon_s
+    {
         p.push(
             "timing.initial_hold_s",
             format!(
@@ -91,21 +109,40 @@ pub fn validate(spec: &ScenarioSpec) -> Vec<Problem> {
         p.push("footsteps.steps", "at least one step is needed");
     }
     for (i, s) in spec.footsteps.steps.iter().enumerate() {
-        p.range(&format!("footsteps.steps[{i}].length_m"), s.length_m, -0.5, 0.5);
-        p.range(&format!("footsteps.steps[{i}].inward_m"), s.inward_m, -0.3, 0.3);
+        p.range(
+            &format!("footsteps.steps[{i}].length_m"),
+            s.length_m,
+            -0.5,
+            0.5,
+        );
+        p.range(
+            &format!("footsteps.steps[{i}].inward_m"),
+            s.inward_m,
+            -0.3,
+            0.3,
+        );
     }
 
     let w = &spec.weights;
     p.positive("weights.default", w.default, 1e6);
     p.positive("weights.relaxed", w.relaxed, 1e6);
     if w.relaxed.is_finite() && w.default.is_finite() && w.relaxed > w.default {
-        p.push("weights.relaxed", format!("{} exceeds weights.default ({})", w.relaxed, w.default));
+        p.push(
+            "weights.relaxed",
+            format!("{} exceeds weights.default ({})", w.relaxed, w.default),
+        );
     }
     p.positive("weights.blend_s", w.blend_s, 10.0);
-    if w.blend_s.is_finite() && t.single_support_s.is_finite() && 2.0 * w.blend_s > t.single_support_s {
+    if w.blend_s.is_finite()
+        && t.single_support_s.is_finite()
+        && 2.0 * w.blend_s > t.single_support_s
+    {
         p.push(
             "weights.blend_s",
-            format!("two blends of {} s do not fit in single_support_s ({} s)", w.blend_s, t.single_support_s),
+            format!(
+                "two blends of {} s do not fit in single_support_s ({} s)",
+                w.blend_s, t.single_support_s
+            ),
         );
     }
     p.dofs("weights.relaxed_swing", &w.relaxed_swing);
@@ -114,10 +151,24 @@ pub fn validate(spec: &ScenarioSpec) -> Vec<Problem> {
     let b = &spec.body;
     p.range("body.com_height_m", b.com_height_m, 0.05, 3.0);
     p.range("body.pelvis_height_m", b.pelvis_height_m, 0.05, 3.0);
-    p.range("body.pelvis_offset_from_com_m[0]", b.pelvis_offset_from_com_m[0], -0.2, 0.2);
-    p.range("body.pelvis_offset_from_com_m[1]", b.pelvis_offset_from_com_m[1], -0.2, 0.2);
+    p.range(
+        "body.pelvis_offset_from_com_m[0]",
+        b.pelvis_offset_from_com_m[0],
+        -0.2,
+        0.2,
+    );
+    p.range(
+        "body.pelvis_offset_from_com_m[1]",
+        b.pelvis_offset_from_com_m[1],
+        -0.2,
+        0.2,
+    );
 
-    p.positive("preview.horizon_s", spec.preview.horizon_s, MAX_PREVIEW_SAMPLES * t.period_s.max(0.0));
+    p.positive(
+        "preview.horizon_s",
+        spec.preview.horizon_s,
+        MAX_PREVIEW_SAMPLES * t.period_s.max(0.0),
+    );
     p.positive("preview.q", spec.preview.q, 1e12);
     p.positive("preview.r", spec.preview.r, 1e12);
 
@@ -125,7 +176,11 @@ pub fn validate(spec: &ScenarioSpec) -> Vec<Problem> {
         let key = format!("obstacles[{i}]");
         if o.name.is_empty() {
             p.push(format!("{key}.name"), "must be non-empty");
-        } else if spec.obstacles.get(..i).is_some_and(|s| s.iter().any(|x| x.name == o.name)) {
+        } else if spec
+            .obstacles
+            .get(..i)
+            .is_some_and(|s| s.iter().any(|x| x.name == o.name))
+        {
             p.push(format!("{key}.name"), format!("{:?} is used twice", o.name));
         }
         for (a, v) in o.center_m.iter().enumerate() {
@@ -151,14 +206,23 @@ fn check_footsteps_apart(spec: &ScenarioSpec, p: &mut Problems) {
         let (Some(landing), Some(support)) = (plan.footstep(k), plan.support_footstep(k)) else {
             continue;
         };
-        let gap_m = rectangle_distance_m(&rect.corners_world(&landing.pose), &rect.corners_world(&support));
+        let gap_m = rectangle_distance_m(
+            &rect.corners_world(&landing.pose),
+            &rect.corners_world(&support),
+        );
         if gap_m <= 0.0 {
             let key = if k < spec.footsteps.steps.len() {
                 format!("footsteps.steps[{k}]")
             } else {
                 "footsteps.closing_step".into()
             };
-            p.push(key, format!("footstep {} overlaps the support foot it lands beside", k + 1));
+            p.push(
+                key,
+                format!(
+                    "footstep {} overlaps the support foot it lands beside",
+                    k + 1
+                ),
+            );
         }
     }
 }

@@ -41,7 +41,9 @@ impl ConvexPolygon {
             let floor = if pass == 0 { 2 } else { k + 1 };
             let mut visit = |p: &Vector2<f64>, k: &mut usize| {
                 while *k >= floor {
-                    let (Some(o), Some(a)) = (hull.get(*k - 2), hull.get(*k - 1)) else { break };
+                    let (Some(o), Some(a)) = (hull.get(*k - 2), hull.get(*k - 1)) else {
+                        break;
+                    };
                     if cross(o, a, p) > 0.0 {
                         break;
                     }

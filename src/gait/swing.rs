@@ -43,7 +43,10 @@ pub fn smoothstep3(x: f64) -> f64 {
 pub fn quintic(s: f64) -> (f64, f64) {
     let s = s.clamp(0.0, 1.0);
     let s2 = s * s;
-    (s2 * s * (10.0 + s * (-15.0 + 6.0 * s)), 30.0 * s2 * (1.0 - s) * (1.0 - s))
+    (
+        s2 * s * (10.0 + s * (-15.0 + 6.0 * s)),
+        30.0 * s2 * (1.0 - s) * (1.0 - s),
+    )
 }
 
 /// Lift profile `16 s²(1 − s)²` (peak 1 at s = 0.5) and its derivative d/ds.
@@ -65,14 +68,28 @@ pub fn wrap_angle(a: f64) -> f64 {
 
 /// Desired swing-foot state at progress `s ∈ [0, 1]` of a swing lasting `duration_s`
 /// from `start` to `end` with peak sole height `clearance_m`. Exact at both ends.
-pub fn swing_state(start: &Footstep, end: &Footstep, clearance_m: f64, s: f64, duration_s: f64) -> FootState {
+pub fn swing_state(
+    start: &Footstep,
+    end: &Footstep,
+    clearance_m: f64,
+    s: f64,
+    duration_s: f64,
+) -> FootState {
     let (b, db) = quintic(s);
     let (h, dh) = lift_profile(s);
-    let ds_dt = if duration_s > 0.0 { 1.0 / duration_s } else { 0.0 };
+    let ds_dt = if duration_s > 0.0 {
+        1.0 / duration_s
+    } else {
+        0.0
+    };
     let xy: Vector2<f64> = start.position_m * (1.0 - b) + end.position_m * b;
     let dxy = (end.position_m - start.position_m) * (db * ds_dt);
     let turn = wrap_angle(end.yaw_rad - start.yaw_rad);
-    let yaw = if b >= 1.0 { end.yaw_rad } else { start.yaw_rad + turn * b };
+    let yaw = if b >= 1.0 {
+        end.yaw_rad
+    } else {
+        start.yaw_rad + turn * b
+    };
     FootState {
         position_m: Vector3::new(xy.x, xy.y, clearance_m * h),
         yaw_rad: yaw,

@@ -66,7 +66,11 @@ impl WeightSchedule {
         };
         let w = self.relaxed_weight_at(elapsed_s, swing_s);
         for (leg, chunk) in out.chunks_exact_mut(6).enumerate() {
-            let m = if leg == swing_leg { &self.swing_mask } else { &self.support_mask };
+            let m = if leg == swing_leg {
+                &self.swing_mask
+            } else {
+                &self.support_mask
+            };
             for (e, relaxed) in chunk.iter_mut().zip(m) {
                 if *relaxed {
                     *e = w;

@@ -11,7 +11,8 @@ use super::swing::smoothstep3;
 /// ZMP reference (world xy, m) at `tick`.
 pub fn zmp_reference_at(plan: &FootstepPlan, rect: &FootRectangle, tick: u64) -> Vector2<f64> {
     let center = |k: usize| plan.support_footstep(k).map(|f| rect.center_world_m(&f));
-    let initial_mid = 0.5 * (rect.center_world_m(&plan.initial(0)) + rect.center_world_m(&plan.initial(1)));
+    let initial_mid =
+        0.5 * (rect.center_world_m(&plan.initial(0)) + rect.center_world_m(&plan.initial(1)));
     let ds = plan.ticks().double_support.max(1) as f64;
     match plan.phase_at(tick) {
         Phase::InitialHold => initial_mid,

@@ -26,6 +26,9 @@ pub struct ChannelSpec {
     pub max_publishers: usize,
     /// Subscribers admitted at once.
     pub max_subscribers: usize,
+    /// Samples a subscriber's queue holds: 1 for the latest-sample channels; more
+    /// for telemetry, whose monitor reads every sample in batches.
+    pub queue_depth: usize,
 }
 
 /// HAL → controller: encoders, IMU, F/T (`SensorSnapshot`). One HAL.
@@ -33,6 +36,7 @@ pub const SENSORS: ChannelSpec = ChannelSpec {
     name: "sensors",
     max_publishers: 1,
     max_subscribers: 8,
+    queue_depth: 1,
 };
 
 /// Gait generator → controller: feet references and weights (`GaitReference`).
@@ -40,6 +44,7 @@ pub const GAIT_REF: ChannelSpec = ChannelSpec {
     name: "gait_ref",
     max_publishers: 1,
     max_subscribers: 8,
+    queue_depth: 1,
 };
 
 /// Perception (or a scenario tool) → controller: obstacles in the world frame.
@@ -48,6 +53,7 @@ pub const OBSTACLES: ChannelSpec = ChannelSpec {
     name: "obstacles",
     max_publishers: 2,
     max_subscribers: 8,
+    queue_depth: 1,
 };
 
 /// Controller → HAL: joint targets. Exactly one publisher: a second
@@ -56,6 +62,7 @@ pub const JOINT_TARGETS: ChannelSpec = ChannelSpec {
     name: "joint_targets",
     max_publishers: 1,
     max_subscribers: 8,
+    queue_depth: 1,
 };
 
 /// Controller → gait generator: landing modification (paper eq 31).
@@ -63,13 +70,16 @@ pub const LANDING: ChannelSpec = ChannelSpec {
     name: "landing",
     max_publishers: 1,
     max_subscribers: 8,
+    queue_depth: 1,
 };
 
-/// Controller → monitor: one telemetry sample per tick.
+/// Controller → monitor: one telemetry sample per tick, queued (1024 samples =
+/// 5.1 s at 5 ms) so the monitor sees every one while polling every 50 ms.
 pub const TELEMETRY: ChannelSpec = ChannelSpec {
     name: "telemetry",
     max_publishers: 1,
-    max_subscribers: 8,
+    max_subscribers: 2,
+    queue_depth: 1024,
 };
 
 /// Every channel of the graph.

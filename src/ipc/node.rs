@@ -131,7 +131,7 @@ impl IpcNode {
         let (service, factory) = self.open_service::<T>(channel)?;
         let subscriber = factory
             .subscriber_builder()
-            .buffer_size(1)
+            .buffer_size(channel.queue_depth.max(1))
             .create()
             .map_err(|source| IpcError::SubscriberCreation {
                 service: service.clone(),
@@ -154,7 +154,7 @@ impl IpcNode {
             .node
             .service_builder(&name)
             .publish_subscribe::<T>()
-            .subscriber_max_buffer_size(1)
+            .subscriber_max_buffer_size(channel.queue_depth.max(1))
             .history_size(0)
             .enable_safe_overflow(true)
             .max_publishers(channel.max_publishers)

@@ -147,6 +147,21 @@ impl<T: IpcPayload> LatestSubscriber<T> {
         Ok(fresh)
     }
 
+    /// Takes the oldest queued sample into `out` (for queued channels such as
+    /// telemetry, whose reader wants every sample). `Ok(false)`: queue empty.
+    #[inline]
+    pub fn receive_next(&mut self, out: &mut T) -> Result<bool, PortFault> {
+        match self.subscriber.receive() {
+            Ok(Some(sample)) => {
+                *out = *sample.payload();
+                self.received = self.received.saturating_add(1);
+                Ok(true)
+            }
+            Ok(None) => Ok(false),
+            Err(e) => Err(PortFault::Receive(e)),
+        }
+    }
+
     /// Samples taken out of the queue so far.
     pub fn received(&self) -> u64 {
         self.received

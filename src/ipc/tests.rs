@@ -20,6 +20,7 @@ const PROBE: ChannelSpec = ChannelSpec {
     name: "probe",
     max_publishers: 1,
     max_subscribers: 2,
+    queue_depth: 1,
 };
 
 fn unique_prefix() -> String {

@@ -36,7 +36,7 @@ fn leg_block(jacobian: &SoleJacobian, leg: usize) -> Matrix6<f64> {
 }
 
 /// Eq 16: f(q) = Σ_legs sqrt(det(J_i J_iᵀ)) (m³), from the sole Jacobians in `ws`
-/// (call [`sole_jacobians`] first). Zero at a singular leg (e.g. straight knee).
+/// (call [`sole_jacobians`] first). A singular leg (e.g. straight knee) adds zero.
 pub fn manipulability(ws: &KinematicsWorkspace) -> f64 {
     (0..2)
         .map(|leg| leg_block(ws.sole_jacobian(leg), leg).determinant().abs())

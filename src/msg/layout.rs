@@ -289,6 +289,9 @@ pub fn layout() -> Layout {
                 qp_failures,
                 clarabel_ticks,
                 warm_ticks,
+                targets_published,
+                allocations_other_ticks,
+                allocations_clarabel_ticks,
             ]
         ),
     ];

@@ -10,7 +10,7 @@ use super::{SolvePath, SolverStatus, MAX_OBSTACLES, MAX_PAIRS};
 use crate::control::FaultFlags;
 
 /// Timing, solver outcome, pair distances and fault counters of one tick
-/// (752 bytes). Counters are totals since the controller started.
+/// (776 bytes). Counters are totals since the controller started.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
 #[type_name("sidestep::TelemetryV1")]
@@ -79,6 +79,14 @@ pub struct TelemetryV1 {
     pub clarabel_ticks: u64,
     /// Ticks solved on the warm active-set path (total).
     pub warm_ticks: u64,
+    /// Joint-target samples published (total): one per tick once a valid snapshot arrived.
+    pub targets_published: u64,
+    /// Heap allocations inside the loop on ticks that never reached Clarabel (total;
+    /// the goal, and the measured value, is 0).
+    pub allocations_other_ticks: u64,
+    /// Heap allocations inside the loop on ticks that called Clarabel (total; Clarabel
+    /// 0.11 allocates in its timers once per solve).
+    pub allocations_clarabel_ticks: u64,
 }
 
 const _: () = {
@@ -90,7 +98,7 @@ const _: () = {
         super::MAX_JOINTS <= 16,
         "active_*_bounds hold one bit per joint"
     );
-    assert!(core::mem::size_of::<TelemetryV1>() == 752);
+    assert!(core::mem::size_of::<TelemetryV1>() == 776);
     assert!(core::mem::align_of::<TelemetryV1>() == 8);
     assert!(offset_of!(TelemetryV1, tick) == 40);
     assert!(offset_of!(TelemetryV1, wake_latency_ns) == 56);
@@ -145,6 +153,9 @@ impl TelemetryV1 {
             qp_failures: 0,
             clarabel_ticks: 0,
             warm_ticks: 0,
+            targets_published: 0,
+            allocations_other_ticks: 0,
+            allocations_clarabel_ticks: 0,
         }
     }
 
@@ -249,7 +260,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 752), pairs in 0u32..70) {
+        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 776), pairs in 0u32..70) {
             let mut t: TelemetryV1 = arbitrary(&bytes);
             let _ = t.validate();
             t.header = MessageHeader::default();

@@ -33,15 +33,15 @@
 
 mod clock;
 mod deadline;
+mod report;
 mod setup;
 mod shutdown;
+mod stack;
 mod timer;
 
 pub use clock::{age_ns, monotonic_ns, signed_difference_ns, sleep_until_ns, NS_PER_S};
 pub use deadline::{DeadlineAccounting, DeadlineSummary, TickRecord};
-pub use setup::{
-    current_scheduling, enter_rt, leave_rt, PreviousState, RtConfig, RtReport, RtWarning,
-    DEFAULT_PREFAULT_STACK_BYTES,
-};
+pub use report::{PreviousState, RtReport, RtWarning};
+pub use setup::{current_scheduling, enter_rt, leave_rt, RtConfig, DEFAULT_PREFAULT_STACK_BYTES};
 pub use shutdown::{install_shutdown_handler, request_shutdown, shutdown_requested};
 pub use timer::{PeriodicTimer, TickTiming};

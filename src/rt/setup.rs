@@ -7,7 +7,8 @@
 //! every buffer and every IPC port exists and before the first tick; it
 //! allocates (the report) and must never be called from the loop.
 
-use std::fmt;
+use super::report::{PreviousState, RtReport, RtWarning};
+use super::stack::{prefault_stack, stack_left_bytes};
 
 /// What real-time mode to ask for.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -51,119 +52,6 @@ impl RtConfig {
             lock_memory,
             prefault_stack_bytes: DEFAULT_PREFAULT_STACK_BYTES,
         }
-    }
-}
-
-/// A step of [`enter_rt`] that did not happen, and why.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum RtWarning {
-    /// The requested core is not in this thread's allowed CPU set.
-    #[error("core {core} is not available (allowed cores: {available:?}); thread not pinned")]
-    CoreUnavailable {
-        /// Requested core.
-        core: usize,
-        /// Cores the thread may run on.
-        available: Vec<usize>,
-    },
-    /// `sched_setaffinity` refused.
-    #[error("pinning to core {core} failed; thread not pinned")]
-    PinFailed {
-        /// Requested core.
-        core: usize,
-    },
-    /// The priority is outside `sched_get_priority_min/max(SCHED_FIFO)`.
-    #[error("SCHED_FIFO priority {priority} outside {min}..={max}; staying at SCHED_OTHER")]
-    PriorityOutOfRange {
-        /// Requested priority.
-        priority: i32,
-        /// Lowest FIFO priority.
-        min: i32,
-        /// Highest FIFO priority.
-        max: i32,
-    },
-    /// `pthread_setschedparam(SCHED_FIFO)` refused (EPERM: no CAP_SYS_NICE
-    /// or RLIMIT_RTPRIO too low).
-    #[error("SCHED_FIFO priority {priority} not permitted ({}); staying at SCHED_OTHER — run as root, grant CAP_SYS_NICE or raise `ulimit -r`", errno_text(*.errno))]
-    FifoRefused {
-        /// Requested priority.
-        priority: i32,
-        /// The error number returned.
-        errno: i32,
-    },
-    /// `mlockall` refused (EPERM/ENOMEM: no CAP_IPC_LOCK or RLIMIT_MEMLOCK too low).
-    #[error("mlockall failed ({}); memory may page-fault — grant CAP_IPC_LOCK or raise `ulimit -l`", errno_text(*.errno))]
-    MlockallFailed {
-        /// The error number.
-        errno: i32,
-    },
-    /// Less stack was left than requested; pre-faulted what there was.
-    #[error(
-        "stack pre-fault clamped from {requested} to {prefaulted} bytes (thread stack too small)"
-    )]
-    StackClamped {
-        /// Requested bytes.
-        requested: usize,
-        /// Bytes touched.
-        prefaulted: usize,
-    },
-}
-
-fn errno_text(errno: i32) -> String {
-    std::io::Error::from_raw_os_error(errno).to_string()
-}
-
-/// Scheduling state before [`enter_rt`], restored by [`leave_rt`].
-#[derive(Debug, Clone, Copy)]
-pub struct PreviousState {
-    policy: libc::c_int,
-    priority: libc::c_int,
-    affinity: Option<libc::cpu_set_t>,
-}
-
-/// What [`enter_rt`] achieved.
-#[derive(Debug, Clone)]
-pub struct RtReport {
-    /// Core the thread is pinned to.
-    pub pinned_core: Option<usize>,
-    /// SCHED_FIFO priority in effect.
-    pub fifo_priority: Option<i32>,
-    /// True when `mlockall(MCL_CURRENT | MCL_FUTURE)` succeeded.
-    pub memory_locked: bool,
-    /// Stack bytes touched.
-    pub stack_prefaulted_bytes: usize,
-    /// Steps that did not happen, with the reason.
-    pub warnings: Vec<RtWarning>,
-    /// State to restore with [`leave_rt`].
-    pub previous: PreviousState,
-}
-
-impl RtReport {
-    /// True when every requested step succeeded.
-    pub fn is_complete(&self) -> bool {
-        self.warnings.is_empty()
-    }
-}
-
-impl fmt::Display for RtReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "rt: core {}, {}, memory {}, stack pre-faulted {} KiB",
-            self.pinned_core
-                .map_or_else(|| "unpinned".to_owned(), |c| c.to_string()),
-            self.fifo_priority
-                .map_or_else(|| "SCHED_OTHER".to_owned(), |p| format!("SCHED_FIFO {p}")),
-            if self.memory_locked {
-                "locked"
-            } else {
-                "not locked"
-            },
-            self.stack_prefaulted_bytes / 1024
-        )?;
-        for w in &self.warnings {
-            write!(f, "\nwarning: {w}")?;
-        }
-        Ok(())
     }
 }
 
@@ -301,50 +189,6 @@ pub fn current_scheduling() -> (i32, i32) {
 
 fn last_errno() -> i32 {
     std::io::Error::last_os_error().raw_os_error().unwrap_or(0)
-}
-
-/// Bytes between the current stack pointer and the low end of this
-/// thread's stack, if the OS says where that is.
-fn stack_left_bytes() -> Option<usize> {
-    // SAFETY: pthread_attr_t is plain data, initialised by pthread_getattr_np
-    // and destroyed below; out-pointers are valid.
-    unsafe {
-        let mut attr: libc::pthread_attr_t = core::mem::zeroed();
-        if libc::pthread_getattr_np(libc::pthread_self(), &mut attr) != 0 {
-            return None;
-        }
-        let mut low: *mut libc::c_void = core::ptr::null_mut();
-        let mut size: libc::size_t = 0;
-        let rc = libc::pthread_attr_getstack(&attr, &mut low, &mut size);
-        libc::pthread_attr_destroy(&mut attr);
-        if rc != 0 {
-            return None;
-        }
-        let marker = 0u8;
-        let sp = core::ptr::addr_of!(marker) as usize;
-        Some(sp.saturating_sub(low as usize))
-    }
-}
-
-const PREFAULT_CHUNK_BYTES: usize = 16 * 1024;
-const PAGE_BYTES: usize = 4096;
-
-/// Touches `bytes` of stack below the caller, one page at a time.
-fn prefault_stack(bytes: usize) {
-    if bytes == 0 {
-        return;
-    }
-    let mut chunk = [0u8; PREFAULT_CHUNK_BYTES];
-    for page in chunk.chunks_mut(PAGE_BYTES) {
-        if let Some(b) = page.first_mut() {
-            // SAFETY: `b` is a valid, exclusive reference into `chunk`.
-            unsafe { core::ptr::write_volatile(b, 1) };
-        }
-    }
-    std::hint::black_box(&mut chunk);
-    prefault_stack(bytes.saturating_sub(PREFAULT_CHUNK_BYTES));
-    // Keeps `chunk` live across the call, so the frames really nest.
-    std::hint::black_box(&chunk);
 }
 
 #[cfg(test)]

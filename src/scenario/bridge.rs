@@ -48,3 +48,27 @@ pub fn obstacle_set_from(boxes: &[gait::ObstacleBox]) -> ObstacleSet {
     }
     set
 }
+
+/// Turns the controller's eq 31 output (D_k − D_0 of the current swing) into the
+/// increments the gait generator applies to the footstep and every later one.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LandingFollower {
+    applied: Option<(u32, [f64; 2])>,
+}
+
+impl LandingFollower {
+    /// The increment to apply for `step` given the cumulative shift; call
+    /// [`Self::applied`] once the gait accepted it.
+    pub fn increment(&self, step: u32, shift_xy_m: [f64; 2]) -> [f64; 2] {
+        let prev = match self.applied {
+            Some((s, v)) if s == step => v,
+            _ => [0.0; 2],
+        };
+        [shift_xy_m[0] - prev[0], shift_xy_m[1] - prev[1]]
+    }
+
+    /// Records that the gait now carries `shift_xy_m` for `step`.
+    pub fn applied(&mut self, step: u32, shift_xy_m: [f64; 2]) {
+        self.applied = Some((step, shift_xy_m));
+    }
+}

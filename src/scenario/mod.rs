@@ -5,10 +5,11 @@
 mod bridge;
 mod metrics;
 mod output;
+pub mod plots;
 mod record;
 mod runner;
 
-pub use bridge::{gait_input_from_sample, obstacle_set_from};
+pub use bridge::{gait_input_from_sample, obstacle_set_from, support_leg, LandingFollower};
 pub use metrics::{Landing, Metrics, PairMinimum};
 pub use output::{csv_text, file_stem, write_csv, write_outputs};
 pub use record::TickRecord;

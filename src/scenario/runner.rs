@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2};
 
-use super::bridge::{gait_input_from_sample, obstacle_set_from};
+use super::bridge::{gait_input_from_sample, obstacle_set_from, LandingFollower};
 use super::metrics::{compute_metrics, Landing, Metrics};
 use super::record::TickRecord;
 use crate::control::{tick, ControllerModel, TickInputs, TickOutput, TickWorkspace};
@@ -84,7 +84,7 @@ pub fn run_scenario(
     let mut sample = GaitSample::default();
     let mut records = Vec::new();
     let mut landings = Vec::new();
-    let mut applied_shift: Option<(u32, [f64; 2])> = None;
+    let mut landing = LandingFollower::default();
     let mut last_support = Support::Double;
     while !gait.finished() {
         gait.step(&mut sample);
@@ -103,19 +103,10 @@ pub fn run_scenario(
         // Eq 31: hand the growth of D_k − D_0 to the gait generator, which moves this
         // footstep and every later one by the same amount.
         if out.landing_active {
-            let prev = match applied_shift {
-                Some((step, s)) if step == out.landing_step_index => s,
-                _ => [0.0; 2],
-            };
-            let delta = Vector2::new(
-                out.landing_shift_xy_m[0] - prev[0],
-                out.landing_shift_xy_m[1] - prev[1],
-            );
-            if gait
-                .apply_landing_update(out.landing_step_index as usize, &delta)
-                .is_ok()
-            {
-                applied_shift = Some((out.landing_step_index, out.landing_shift_xy_m));
+            let step = out.landing_step_index;
+            let d = landing.increment(step, out.landing_shift_xy_m);
+            if gait.apply_landing_update(step as usize, &Vector2::new(d[0], d[1])).is_ok() {
+                landing.applied(step, out.landing_shift_xy_m);
             }
         }
 

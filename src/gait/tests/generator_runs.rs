@@ -19,8 +19,15 @@ fn zmp_of_the_generated_com_stays_inside_the_support_polygon() {
     for name in SCENARIOS {
         let samples = run(&spec(name));
         let (margin, at) = min_margin(&samples);
-        eprintln!("{name}: min ZMP margin {:.1} mm at t = {at:.3} s over {} ticks", margin * 1e3, samples.len());
-        assert!(margin > 0.0, "{name}: ZMP leaves the support polygon at t = {at} s ({margin} m)");
+        eprintln!(
+            "{name}: min ZMP margin {:.1} mm at t = {at:.3} s over {} ticks",
+            margin * 1e3,
+            samples.len()
+        );
+        assert!(
+            margin > 0.0,
+            "{name}: ZMP leaves the support polygon at t = {at} s ({margin} m)"
+        );
     }
 }
 
@@ -28,11 +35,21 @@ fn zmp_of_the_generated_com_stays_inside_the_support_polygon() {
 fn generated_zmp_tracks_its_reference_and_the_com_sways_over_the_feet() {
     for name in SCENARIOS {
         let samples = run(&spec(name));
-        let track = samples.iter().map(|s| (s.zmp_world_m - s.zmp_ref_world_m).norm()).fold(0.0, f64::max);
-        let (lo, hi) = samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-            (lo.min(s.com_world_m.y), hi.max(s.com_world_m.y))
-        });
-        eprintln!("{name}: max |zmp - zmp_ref| {:.2} mm, CoM y in [{:.1}, {:.1}] mm", track * 1e3, lo * 1e3, hi * 1e3);
+        let track = samples
+            .iter()
+            .map(|s| (s.zmp_world_m - s.zmp_ref_world_m).norm())
+            .fold(0.0, f64::max);
+        let (lo, hi) = samples
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                (lo.min(s.com_world_m.y), hi.max(s.com_world_m.y))
+            });
+        eprintln!(
+            "{name}: max |zmp - zmp_ref| {:.2} mm, CoM y in [{:.1}, {:.1}] mm",
+            track * 1e3,
+            lo * 1e3,
+            hi * 1e3
+        );
         assert!(track < 0.005, "{name}: ZMP tracking error {track} m");
         assert!(hi - lo > 0.02, "{name}: the CoM hardly sways ({lo}..{hi})");
     }
@@ -50,12 +67,25 @@ fn runs_start_at_rest_between_the_feet_and_end_in_double_support_between_the_las
         assert!((last.time_s - g.duration_s()).abs() < 1e-9);
         assert_eq!(first.com_velocity_world_m_s.norm(), 0.0, "{name}");
         assert_eq!(last.support, Support::Double);
-        let feet_mid = 0.5 * (last.world_T_sole_des[0].translation.vector + last.world_T_sole_des[1].translation.vector);
+        let feet_mid = 0.5
+            * (last.world_T_sole_des[0].translation.vector
+                + last.world_T_sole_des[1].translation.vector);
         let zmp_mid = feet_mid.xy() + FootRectangle::PAPER.center_sole_m();
-        assert!((last.zmp_ref_world_m - zmp_mid).norm() < 1e-12, "{name}: ZMP reference ends between the feet");
-        assert!((last.zmp_world_m - zmp_mid).norm() < 2e-3, "{name}: the CoM settles between the feet");
-        let spacing = (last.world_T_sole_des[0].translation.vector - last.world_T_sole_des[1].translation.vector).xy();
-        assert!((spacing - Vector2::new(0.0, sp.feet.initial_spacing_m)).norm() < 1e-12, "{name}: feet side by side");
+        assert!(
+            (last.zmp_ref_world_m - zmp_mid).norm() < 1e-12,
+            "{name}: ZMP reference ends between the feet"
+        );
+        assert!(
+            (last.zmp_world_m - zmp_mid).norm() < 2e-3,
+            "{name}: the CoM settles between the feet"
+        );
+        let spacing = (last.world_T_sole_des[0].translation.vector
+            - last.world_T_sole_des[1].translation.vector)
+            .xy();
+        assert!(
+            (spacing - Vector2::new(0.0, sp.feet.initial_spacing_m)).norm() < 1e-12,
+            "{name}: feet side by side"
+        );
         // Every sample up to the last is in the schedule; stepping on keeps holding.
         assert_eq!(samples.len() as u64, g.plan().end_tick() + 1);
     }
@@ -69,24 +99,57 @@ fn swing_foot_reaches_the_clearance_and_lands_exactly_with_zero_velocity() {
         let samples = run(&sp);
         for step in g.footsteps() {
             let leg = step.leg;
-            let swing = samples.get(step.lift_tick as usize..step.land_tick as usize).expect("swing ticks");
-            assert!(swing.iter().all(|s| s.swing_leg == Some(leg)), "{name}: swing leg during the swing");
-            let peak = swing.iter().map(|s| s.world_T_sole_des[leg].translation.z).fold(f64::NEG_INFINITY, f64::max);
-            assert!((peak - sp.feet.clearance_m).abs() < 1e-12, "{name}: peak {peak} vs clearance {}", sp.feet.clearance_m);
+            let swing = samples
+                .get(step.lift_tick as usize..step.land_tick as usize)
+                .expect("swing ticks");
+            assert!(
+                swing.iter().all(|s| s.swing_leg == Some(leg)),
+                "{name}: swing leg during the swing"
+            );
+            let peak = swing
+                .iter()
+                .map(|s| s.world_T_sole_des[leg].translation.z)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                (peak - sp.feet.clearance_m).abs() < 1e-12,
+                "{name}: peak {peak} vs clearance {}",
+                sp.feet.clearance_m
+            );
             let lift = swing.first().expect("lift");
-            assert_eq!(lift.world_twist_sole_des[leg].norm(), 0.0, "{name}: zero velocity at lift-off");
+            assert_eq!(
+                lift.world_twist_sole_des[leg].norm(),
+                0.0,
+                "{name}: zero velocity at lift-off"
+            );
             let land = &samples[step.land_tick as usize];
             let sole = land.world_T_sole_des[leg];
-            assert_eq!(sole.translation.vector.xy(), step.pose.position_m, "{name}: lands exactly on the footstep");
+            assert_eq!(
+                sole.translation.vector.xy(),
+                step.pose.position_m,
+                "{name}: lands exactly on the footstep"
+            );
             assert_eq!(sole.translation.z, 0.0);
-            assert_eq!(land.world_twist_sole_des[leg].norm(), 0.0, "{name}: zero velocity at touchdown");
+            assert_eq!(
+                land.world_twist_sole_des[leg].norm(),
+                0.0,
+                "{name}: zero velocity at touchdown"
+            );
             assert_eq!(land.support, Support::Double);
             // The last swing tick is already almost there (no jump at touchdown).
             let before = swing.last().expect("last swing tick");
-            let gap = (before.world_T_sole_des[leg].translation.vector - sole.translation.vector).norm();
+            let gap =
+                (before.world_T_sole_des[leg].translation.vector - sole.translation.vector).norm();
             let v = before.world_twist_sole_des[leg].fixed_rows::<3>(0).norm();
-            assert!(gap < 1e-4 && v < 0.05, "{name}: touchdown gap {gap} m, speed {v} m/s");
-            assert!(swing.iter().all(|s| s.world_T_sole_des[leg].rotation.angle() == 0.0), "{name}: feet level");
+            assert!(
+                gap < 1e-4 && v < 0.05,
+                "{name}: touchdown gap {gap} m, speed {v} m/s"
+            );
+            assert!(
+                swing
+                    .iter()
+                    .all(|s| s.world_T_sole_des[leg].rotation.angle() == 0.0),
+                "{name}: feet level"
+            );
         }
     }
 }
@@ -113,7 +176,10 @@ fn stance_feet_do_not_move_and_support_follows_the_swing() {
                 Support::Double => None,
             };
             if let Some(leg) = support_leg {
-                assert_eq!(s.world_T_support_sole, s.world_T_sole_des[leg], "{name}: support sole pose");
+                assert_eq!(
+                    s.world_T_support_sole, s.world_T_sole_des[leg],
+                    "{name}: support sole pose"
+                );
             }
         }
     }
@@ -129,17 +195,29 @@ fn w_e_is_default_outside_swing_relaxed_mid_swing_and_continuous() {
         for pair in samples.windows(2) {
             let (a, b) = (&pair[0], &pair[1]);
             for (x, y) in a.w_e.iter().zip(&b.w_e) {
-                assert!((x - y).abs() <= max_slope + 1e-12, "{name}: W_e jumps {x} -> {y} at t = {}", b.time_s);
+                assert!(
+                    (x - y).abs() <= max_slope + 1e-12,
+                    "{name}: W_e jumps {x} -> {y} at t = {}",
+                    b.time_s
+                );
             }
         }
         for s in &samples {
             let Some(swing_leg) = s.swing_leg else {
-                assert!(s.w_e.iter().all(|&x| x == w.default), "{name}: default outside swing at t = {}", s.time_s);
+                assert!(
+                    s.w_e.iter().all(|&x| x == w.default),
+                    "{name}: default outside swing at t = {}",
+                    s.time_s
+                );
                 continue;
             };
             for (i, &x) in s.w_e.iter().enumerate() {
                 let (leg, dof) = (i / 6, i % 6);
-                let list = if leg == swing_leg { &w.relaxed_swing } else { &w.relaxed_support };
+                let list = if leg == swing_leg {
+                    &w.relaxed_swing
+                } else {
+                    &w.relaxed_support
+                };
                 if !list.iter().any(|d| d.index() == dof) {
                     assert_eq!(x, w.default, "{name}: entry {i} is not relaxed");
                 } else if (s.swing_progress - 0.5).abs() < 0.01 {
@@ -158,11 +236,21 @@ fn pelvis_frame_outputs_match_the_world_ones_and_their_finite_differences() {
         let samples = run(&sp);
         for s in &samples {
             let p = s.world_T_pelvis;
-            assert!((p.translation.z - sp.body.pelvis_height_m).abs() < 1e-15 && p.rotation.angle() == 0.0);
-            assert!((p.translation.vector.xy() - s.com_world_m.xy()).norm() < 1e-15, "{name}: zero offset");
+            assert!(
+                (p.translation.z - sp.body.pelvis_height_m).abs() < 1e-15
+                    && p.rotation.angle() == 0.0
+            );
+            assert!(
+                (p.translation.vector.xy() - s.com_world_m.xy()).norm() < 1e-15,
+                "{name}: zero offset"
+            );
             for leg in 0..2 {
                 let expect = p.inverse() * s.world_T_sole_des[leg];
-                assert!((expect.translation.vector - s.pelvis_T_sole_des[leg].translation.vector).norm() < 1e-12);
+                assert!(
+                    (expect.translation.vector - s.pelvis_T_sole_des[leg].translation.vector)
+                        .norm()
+                        < 1e-12
+                );
                 assert!(expect.rotation.angle_to(&s.pelvis_T_sole_des[leg].rotation) < 1e-12);
             }
         }
@@ -171,18 +259,33 @@ fn pelvis_frame_outputs_match_the_world_ones_and_their_finite_differences() {
         let mut worst: f64 = 0.0;
         for w in samples.windows(2) {
             for leg in 0..2 {
-                let rel = (w[1].pelvis_T_sole_des[leg].translation.vector - w[0].pelvis_T_sole_des[leg].translation.vector) / dt;
-                let rel_twist = 0.5 * (w[0].pelvis_twist_sole_des[leg] + w[1].pelvis_twist_sole_des[leg]);
-                let abs = (w[1].world_T_sole_des[leg].translation.vector - w[0].world_T_sole_des[leg].translation.vector) / dt;
-                let abs_twist = 0.5 * (w[0].world_twist_sole_des[leg] + w[1].world_twist_sole_des[leg]);
+                let rel = (w[1].pelvis_T_sole_des[leg].translation.vector
+                    - w[0].pelvis_T_sole_des[leg].translation.vector)
+                    / dt;
+                let rel_twist =
+                    0.5 * (w[0].pelvis_twist_sole_des[leg] + w[1].pelvis_twist_sole_des[leg]);
+                let abs = (w[1].world_T_sole_des[leg].translation.vector
+                    - w[0].world_T_sole_des[leg].translation.vector)
+                    / dt;
+                let abs_twist =
+                    0.5 * (w[0].world_twist_sole_des[leg] + w[1].world_twist_sole_des[leg]);
                 worst = worst.max((rel - rel_twist.fixed_rows::<3>(0)).norm());
                 worst = worst.max((abs - abs_twist.fixed_rows::<3>(0)).norm());
             }
             let com = (w[1].com_world_m - w[0].com_world_m) / dt;
-            worst = worst.max((com - 0.5 * (w[0].pelvis_velocity_world_m_s + w[1].pelvis_velocity_world_m_s)).norm());
+            worst = worst.max(
+                (com - 0.5 * (w[0].pelvis_velocity_world_m_s + w[1].pelvis_velocity_world_m_s))
+                    .norm(),
+            );
         }
-        eprintln!("{name}: worst |finite difference - pelvis twist| {:.2e} m/s", worst);
-        assert!(worst < 1e-3, "{name}: pelvis-frame twist differs from finite differences by {worst} m/s");
+        eprintln!(
+            "{name}: worst |finite difference - pelvis twist| {:.2e} m/s",
+            worst
+        );
+        assert!(
+            worst < 1e-3,
+            "{name}: pelvis-frame twist differs from finite differences by {worst} m/s"
+        );
     }
 }
 
@@ -193,7 +296,12 @@ fn same_scenario_gives_bitwise_the_same_samples() {
         let b = run(&spec(name));
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
-            assert_eq!(format!("{x:?}"), format!("{y:?}"), "{name}: runs differ at t = {}", x.time_s);
+            assert_eq!(
+                format!("{x:?}"),
+                format!("{y:?}"),
+                "{name}: runs differ at t = {}",
+                x.time_s
+            );
         }
     }
 }

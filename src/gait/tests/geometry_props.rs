@@ -7,14 +7,24 @@ use proptest::prelude::*;
 use crate::gait::foot_geometry::{rectangle_distance_m, rotate};
 use crate::gait::scenario_spec::{CartesianDof, WeightsSpec};
 use crate::gait::swing::{lift_profile, quintic, swing_state, wrap_angle};
-use crate::gait::{landing_near_obstacle, ConvexPolygon, FootRectangle, Footstep, ObstacleBox, WeightSchedule};
+use crate::gait::{
+    landing_near_obstacle, ConvexPolygon, FootRectangle, Footstep, ObstacleBox, WeightSchedule,
+};
 
 fn foot(x: f64, y: f64, yaw: f64) -> Footstep {
-    Footstep { position_m: Vector2::new(x, y), yaw_rad: yaw }
+    Footstep {
+        position_m: Vector2::new(x, y),
+        yaw_rad: yaw,
+    }
 }
 
 fn bar(x: f64) -> ObstacleBox {
-    ObstacleBox { name: "bar".into(), center_m: Vector3::new(x, 0.0, 0.05), size_m: Vector3::new(0.02, 0.6, 0.1), yaw_rad: 0.0 }
+    ObstacleBox {
+        name: "bar".into(),
+        center_m: Vector3::new(x, 0.0, 0.05),
+        size_m: Vector3::new(0.02, 0.6, 0.1),
+        yaw_rad: 0.0,
+    }
 }
 
 proptest! {
@@ -118,20 +128,55 @@ fn polygon_margin_of_a_foot_is_its_inradius_at_the_centre() {
     let poly = ConvexPolygon::hull_of(&r.corners_world(&f)).expect("rectangle");
     assert_eq!(poly.vertices().len(), 4);
     assert!((poly.margin_m(&r.center_world_m(&f)) - 0.045).abs() < 1e-12);
-    assert!(ConvexPolygon::hull_of(&[Vector2::zeros(), Vector2::new(1.0, 1.0), Vector2::new(2.0, 2.0)]).is_none());
+    assert!(ConvexPolygon::hull_of(&[
+        Vector2::zeros(),
+        Vector2::new(1.0, 1.0),
+        Vector2::new(2.0, 2.0)
+    ])
+    .is_none());
 }
 
 #[test]
 fn landing_arms_within_the_margin_of_an_obstacle() {
     let r = FootRectangle::PAPER;
     // Toe at 0.28: the bar over the footstep, then 5 mm and 30 mm in front of the toe.
-    assert!(landing_near_obstacle(&r, &foot(0.2, -0.07, 0.0), &[bar(0.24)], 0.01));
-    assert!(landing_near_obstacle(&r, &foot(0.2, -0.07, 0.0), &[bar(0.295)], 0.01));
-    assert!(!landing_near_obstacle(&r, &foot(0.2, -0.07, 0.0), &[bar(0.295)], 0.004));
-    assert!(!landing_near_obstacle(&r, &foot(0.2, -0.07, 0.0), &[bar(0.32)], 0.01));
-    assert!(!landing_near_obstacle(&r, &foot(0.2, -0.07, 0.0), &[], 0.01));
+    assert!(landing_near_obstacle(
+        &r,
+        &foot(0.2, -0.07, 0.0),
+        &[bar(0.24)],
+        0.01
+    ));
+    assert!(landing_near_obstacle(
+        &r,
+        &foot(0.2, -0.07, 0.0),
+        &[bar(0.295)],
+        0.01
+    ));
+    assert!(!landing_near_obstacle(
+        &r,
+        &foot(0.2, -0.07, 0.0),
+        &[bar(0.295)],
+        0.004
+    ));
+    assert!(!landing_near_obstacle(
+        &r,
+        &foot(0.2, -0.07, 0.0),
+        &[bar(0.32)],
+        0.01
+    ));
+    assert!(!landing_near_obstacle(
+        &r,
+        &foot(0.2, -0.07, 0.0),
+        &[],
+        0.01
+    ));
     // A box hanging above the foot does not arm it.
     let mut high = bar(0.24);
     high.center_m.z = 0.3;
-    assert!(!landing_near_obstacle(&r, &foot(0.2, -0.07, 0.0), &[high], 0.01));
+    assert!(!landing_near_obstacle(
+        &r,
+        &foot(0.2, -0.07, 0.0),
+        &[high],
+        0.01
+    ));
 }

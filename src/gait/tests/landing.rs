@@ -4,7 +4,9 @@ use nalgebra::Vector2;
 use proptest::prelude::*;
 
 use super::{run, spec};
-use crate::gait::{zmp_margin_m, FootRectangle, FootstepPlan, GaitGenerator, GaitSample, LandingShiftError};
+use crate::gait::{
+    zmp_margin_m, FootRectangle, FootstepPlan, GaitGenerator, GaitSample, LandingShiftError,
+};
 
 #[test]
 fn armed_only_in_the_swing_onto_the_bar() {
@@ -23,7 +25,10 @@ fn never_armed_where_every_landing_is_clear() {
     for name in ["overstepping", "obstacle_avoidance", "cross_legged"] {
         let mut sp = spec(name);
         sp.landing_modification = true;
-        assert!(run(&sp).iter().all(|s| !s.landing_modification_armed), "{name}");
+        assert!(
+            run(&sp).iter().all(|s| !s.landing_modification_armed),
+            "{name}"
+        );
     }
     // The bar over footstep 2, but landing modification off.
     let mut sp = spec("landing_modification");
@@ -44,7 +49,8 @@ fn run_with_shift(total: Vector2<f64>) -> (GaitGenerator, Vec<GaitSample>) {
         out.push(s);
         if s.landing_modification_armed && s.tick < step.lift_tick + n {
             assert_eq!(s.step_index, 1);
-            g.apply_landing_update(1, &(total / n as f64)).expect("shift");
+            g.apply_landing_update(1, &(total / n as f64))
+                .expect("shift");
         }
     }
     (g, out)
@@ -57,29 +63,53 @@ fn a_landing_shift_moves_that_footstep_and_every_later_one() {
     let (planned, current) = (g.planned_footsteps(), g.footsteps());
     assert_eq!(planned[0], current[0], "the landed step stays");
     for (p, c) in planned.iter().zip(current).skip(1) {
-        assert!((c.pose.position_m - p.pose.position_m - total).norm() < 1e-12, "{p:?} -> {c:?}");
-        assert_eq!((c.lift_tick, c.land_tick, c.leg), (p.lift_tick, p.land_tick, p.leg));
+        assert!(
+            (c.pose.position_m - p.pose.position_m - total).norm() < 1e-12,
+            "{p:?} -> {c:?}"
+        );
+        assert_eq!(
+            (c.lift_tick, c.land_tick, c.leg),
+            (p.lift_tick, p.land_tick, p.leg)
+        );
     }
     // The swing lands exactly on the moved footstep, at rest, and the ZMP stays inside.
     for step in current {
         let land = &samples[step.land_tick as usize];
-        assert_eq!(land.world_T_sole_des[step.leg].translation.vector.xy(), step.pose.position_m);
+        assert_eq!(
+            land.world_T_sole_des[step.leg].translation.vector.xy(),
+            step.pose.position_m
+        );
         assert_eq!(land.world_twist_sole_des[step.leg].norm(), 0.0);
     }
-    let margin = samples.iter().map(|s| zmp_margin_m(s, &FootRectangle::PAPER)).fold(f64::INFINITY, f64::min);
-    eprintln!("landing_modification with a {total:?} shift: min ZMP margin {:.1} mm", margin * 1e3);
+    let margin = samples
+        .iter()
+        .map(|s| zmp_margin_m(s, &FootRectangle::PAPER))
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "landing_modification with a {total:?} shift: min ZMP margin {:.1} mm",
+        margin * 1e3
+    );
     assert!(margin > 0.0);
     // Re-planning keeps the swing foot continuous and the CoM jerk of the order of
     // the nominal run's.
     let max_da = |v: &[GaitSample]| {
-        v.windows(2).map(|w| (w[1].com_acceleration_world_m_s2 - w[0].com_acceleration_world_m_s2).norm()).fold(0.0, f64::max)
+        v.windows(2)
+            .map(|w| (w[1].com_acceleration_world_m_s2 - w[0].com_acceleration_world_m_s2).norm())
+            .fold(0.0, f64::max)
     };
     let nominal = max_da(&run(&spec("landing_modification")));
     let shifted = max_da(&samples);
-    eprintln!("max CoM acceleration change per tick: nominal {nominal:.4}, shifted {shifted:.4} m/s2");
-    assert!(shifted < 2.0 * nominal, "re-planning jerks the CoM: {shifted} vs {nominal}");
+    eprintln!(
+        "max CoM acceleration change per tick: nominal {nominal:.4}, shifted {shifted:.4} m/s2"
+    );
+    assert!(
+        shifted < 2.0 * nominal,
+        "re-planning jerks the CoM: {shifted} vs {nominal}"
+    );
     for w in samples.windows(2) {
-        let df = (w[1].world_T_sole_des[1].translation.vector - w[0].world_T_sole_des[1].translation.vector).norm();
+        let df = (w[1].world_T_sole_des[1].translation.vector
+            - w[0].world_T_sole_des[1].translation.vector)
+            .norm();
         assert!(df < 5e-3, "swing foot jumps {df} m at t = {}", w[1].time_s);
     }
 }
@@ -88,13 +118,29 @@ fn a_landing_shift_moves_that_footstep_and_every_later_one() {
 fn landed_unknown_and_non_finite_shifts_are_refused() {
     let (mut g, _) = run_with_shift(Vector2::new(-0.05, 0.0));
     let d = Vector2::new(0.01, 0.0);
-    assert_eq!(g.apply_landing_update(0, &d), Err(LandingShiftError::AlreadyLanded));
-    assert_eq!(g.apply_landing_update(99, &d), Err(LandingShiftError::UnknownStep));
+    assert_eq!(
+        g.apply_landing_update(0, &d),
+        Err(LandingShiftError::AlreadyLanded)
+    );
+    assert_eq!(
+        g.apply_landing_update(99, &d),
+        Err(LandingShiftError::UnknownStep)
+    );
     let mut g = GaitGenerator::new(&spec("landing_modification")).expect("generator");
-    assert_eq!(g.apply_landing_update(1, &Vector2::new(f64::NAN, 0.0)), Err(LandingShiftError::NotFinite));
+    assert_eq!(
+        g.apply_landing_update(1, &Vector2::new(f64::NAN, 0.0)),
+        Err(LandingShiftError::NotFinite)
+    );
     let before = g.footsteps().to_vec();
-    assert_eq!(g.apply_landing_update(0, &Vector2::new(0.0, f64::INFINITY)), Err(LandingShiftError::NotFinite));
-    assert_eq!(g.footsteps(), &before[..], "a refused shift changes nothing");
+    assert_eq!(
+        g.apply_landing_update(0, &Vector2::new(0.0, f64::INFINITY)),
+        Err(LandingShiftError::NotFinite)
+    );
+    assert_eq!(
+        g.footsteps(),
+        &before[..],
+        "a refused shift changes nothing"
+    );
 }
 
 #[test]
@@ -103,7 +149,8 @@ fn setting_a_landing_target_is_the_absolute_form_of_a_shift() {
     let mut b = a.clone();
     let target = Vector2::new(0.15, -0.07);
     a.set_landing_target(1, &target).expect("target");
-    b.apply_landing_update(1, &(target - b.footsteps()[1].pose.position_m)).expect("shift");
+    b.apply_landing_update(1, &(target - b.footsteps()[1].pose.position_m))
+        .expect("shift");
     assert_eq!(a.footsteps()[1].pose.position_m, target);
     assert_eq!(a.footsteps(), b.footsteps());
 }

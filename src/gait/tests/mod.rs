@@ -9,7 +9,12 @@ mod spec_files;
 use super::{load_scenario_named, scenarios_dir, GaitGenerator, GaitSample, ScenarioSpec};
 
 /// The four scenario files of paper Sec III.
-pub(super) const SCENARIOS: [&str; 4] = ["cross_legged", "obstacle_avoidance", "overstepping", "landing_modification"];
+pub(super) const SCENARIOS: [&str; 4] = [
+    "cross_legged",
+    "obstacle_avoidance",
+    "overstepping",
+    "landing_modification",
+];
 
 pub(super) fn spec(name: &str) -> ScenarioSpec {
     match load_scenario_named(&scenarios_dir(), name) {

@@ -4,7 +4,9 @@
 use std::path::Path;
 
 use super::{spec, SCENARIOS};
-use crate::gait::{list_scenarios, load_scenario, load_scenario_named, scenarios_dir, ScenarioError, ScenarioSpec};
+use crate::gait::{
+    list_scenarios, load_scenario, load_scenario_named, scenarios_dir, ScenarioError, ScenarioSpec,
+};
 
 fn source(name: &str) -> String {
     std::fs::read_to_string(scenarios_dir().join(format!("{name}.toml"))).expect("scenario file")
@@ -19,7 +21,9 @@ fn refuse(text: &str) -> ScenarioError {
 }
 
 fn has(e: &ScenarioError, key: &str, reason: &str) -> bool {
-    e.problems.iter().any(|p| p.key.starts_with(key) && p.reason.contains(reason))
+    e.problems
+        .iter()
+        .any(|p| p.key.starts_with(key) && p.reason.contains(reason))
 }
 
 #[test]
@@ -34,7 +38,12 @@ fn the_four_paper_scenarios_load_by_name() {
     }
     let cross = spec("cross_legged");
     assert_eq!(cross.footsteps.steps.len(), 5);
-    assert!(cross.footsteps.steps.iter().take(3).all(|s| s.inward_m == 0.05));
+    assert!(cross
+        .footsteps
+        .steps
+        .iter()
+        .take(3)
+        .all(|s| s.inward_m == 0.05));
     assert!(cross.obstacles.is_empty());
     assert!(spec("landing_modification").landing_modification);
     assert!(!spec("overstepping").landing_modification);
@@ -44,7 +53,10 @@ fn the_four_paper_scenarios_load_by_name() {
 fn unknown_names_and_mismatched_names_are_refused() {
     let dir = scenarios_dir();
     let e = load_scenario_named(&dir, "no_such_scenario").expect_err("unknown");
-    assert!(e.problems[0].reason.contains("cross_legged"), "lists the known names: {e}");
+    assert!(
+        e.problems[0].reason.contains("cross_legged"),
+        "lists the known names: {e}"
+    );
     assert!(load_scenario_named(&dir, "../cross_legged").is_err());
     let tmp = std::env::temp_dir().join(format!("sidestep_gait_{}", std::process::id()));
     std::fs::create_dir_all(&tmp).expect("tmp dir");
@@ -57,13 +69,22 @@ fn unknown_names_and_mismatched_names_are_refused() {
 
 #[test]
 fn unknown_keys_are_refused_with_their_key() {
-    let text = source("cross_legged").replace("clearance_m = 0.05", "clearance_m = 0.05\nclearence_m = 0.05");
+    let text = source("cross_legged").replace(
+        "clearance_m = 0.05",
+        "clearance_m = 0.05\nclearence_m = 0.05",
+    );
     let e = refuse(&text);
     assert!(has(&e, "feet.clearence_m", "unknown field"), "{e}");
     assert_eq!(e.file, Path::new("bad.toml"));
-    let text = source("cross_legged").replace("landing_margin_m = 0.010", "landing_margin_m = 0.010\nspeed = 2.0");
+    let text = source("cross_legged").replace(
+        "landing_margin_m = 0.010",
+        "landing_margin_m = 0.010\nspeed = 2.0",
+    );
     assert!(has(&refuse(&text), "speed", "unknown field"));
-    let text = source("cross_legged").replace("{ length_m = 0.18 },", "{ length_m = 0.18, lenght_m = 0.1 },");
+    let text = source("cross_legged").replace(
+        "{ length_m = 0.18 },",
+        "{ length_m = 0.18, lenght_m = 0.1 },",
+    );
     let e = refuse(&text);
     assert!(has(&e, "footsteps.lenght_m", "unknown field"), "{e}");
 }
@@ -72,12 +93,28 @@ fn unknown_keys_are_refused_with_their_key() {
 fn type_errors_and_missing_keys_are_refused() {
     let text = source("cross_legged").replace("period_s = 0.005", "period_s = \"fast\"");
     assert!(has(&refuse(&text), "timing.period_s", "invalid type"));
-    let text = source("cross_legged").replace("first_swing_leg = \"left\"", "first_swing_leg = \"middle\"");
-    assert!(has(&refuse(&text), "feet.first_swing_leg", "unknown variant"));
-    let text = source("cross_legged").replace("relaxed_swing = [\"x\", \"y\"]", "relaxed_swing = [\"x\", \"q\"]");
-    assert!(has(&refuse(&text), "weights.relaxed_swing", "unknown variant"));
+    let text = source("cross_legged")
+        .replace("first_swing_leg = \"left\"", "first_swing_leg = \"middle\"");
+    assert!(has(
+        &refuse(&text),
+        "feet.first_swing_leg",
+        "unknown variant"
+    ));
+    let text = source("cross_legged").replace(
+        "relaxed_swing = [\"x\", \"y\"]",
+        "relaxed_swing = [\"x\", \"q\"]",
+    );
+    assert!(has(
+        &refuse(&text),
+        "weights.relaxed_swing",
+        "unknown variant"
+    ));
     let text = source("cross_legged").replace("final_hold_s = 1.0\n", "");
-    assert!(has(&refuse(&text), "timing.final_hold_s", "missing field `final_hold_s`"));
+    assert!(has(
+        &refuse(&text),
+        "timing.final_hold_s",
+        "missing field `final_hold_s`"
+    ));
     let text = source("cross_legged").replace("name = \"cross_legged\"\n", "");
     assert!(has(&refuse(&text), "name", "missing field `name`"));
 }
@@ -87,9 +124,15 @@ fn every_semantic_problem_is_reported_at_once() {
     let text = source("obstacle_avoidance")
         .replace("single_support_s = 0.7", "single_support_s = -0.7")
         .replace("relaxed = 0.05", "relaxed = 2.0")
-        .replace("relaxed_swing = [\"x\", \"y\"]", "relaxed_swing = [\"x\", \"x\"]")
+        .replace(
+            "relaxed_swing = [\"x\", \"y\"]",
+            "relaxed_swing = [\"x\", \"x\"]",
+        )
         .replace("q = 1.0", "q = 0.0")
-        .replace("size_m = [0.02, 0.04, 0.18]", "size_m = [0.02, -0.04, 0.18]")
+        .replace(
+            "size_m = [0.02, 0.04, 0.18]",
+            "size_m = [0.02, -0.04, 0.18]",
+        )
         .replace("initial_hold_s = 1.7", "initial_hold_s = 1.0")
         .replace("final_hold_s = 1.0", "final_hold_s = 1.0025");
     let e = refuse(&text);
@@ -105,7 +148,10 @@ fn every_semantic_problem_is_reported_at_once() {
         assert!(has(&e, key, reason), "missing {key}: {reason} in\n{e}");
     }
     let shown = e.to_string();
-    assert!(shown.contains("bad.toml") && shown.contains("timing.single_support_s"), "{shown}");
+    assert!(
+        shown.contains("bad.toml") && shown.contains("timing.single_support_s"),
+        "{shown}"
+    );
 }
 
 #[test]
@@ -117,9 +163,17 @@ fn geometric_problems_are_refused() {
         "  { length_m = 0.18, inward_m = 0.05 },\n  { length_m = 0.18, inward_m = 0.05 },\n  { length_m = 0.18, inward_m = 0.05 },\n",
         "  { length_m = 0.0, inward_m = 0.1 },\n  { length_m = 0.18 },\n  { length_m = 0.18 },\n",
     );
-    assert!(has(&refuse(&text), "footsteps.steps[0]", "overlaps the support foot"));
+    assert!(has(
+        &refuse(&text),
+        "footsteps.steps[0]",
+        "overlaps the support foot"
+    ));
     let text = source("obstacle_avoidance").replace("name = \"box\"", "name = \"\"");
     assert!(has(&refuse(&text), "obstacles[0].name", "non-empty"));
     let text = source("cross_legged").replace("steps = [", "steps = [\n  { length_m = nan },");
-    assert!(has(&refuse(&text), "footsteps.steps[0].length_m", "not a finite number"));
+    assert!(has(
+        &refuse(&text),
+        "footsteps.steps[0].length_m",
+        "not a finite number"
+    ));
 }

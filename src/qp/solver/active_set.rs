@@ -49,7 +49,11 @@ impl SolutionState {
         for (dst, src) in self.rows.iter_mut().zip(other.rows.iter()) {
             *dst = *src;
         }
-        for (dst, src) in self.row_multipliers.iter_mut().zip(other.row_multipliers.iter()) {
+        for (dst, src) in self
+            .row_multipliers
+            .iter_mut()
+            .zip(other.row_multipliers.iter())
+        {
             *dst = *src;
         }
         self.bounds = other.bounds;

@@ -16,8 +16,7 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus,
-    SupportedConeT,
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 
 use super::problem::{QpProblem, N_VARS};
@@ -79,15 +78,29 @@ impl ClarabelBackend {
         let p = CscMatrix::new(N_VARS, N_VARS, p_colptr, p_rowval, p_values.clone());
         let a = CscMatrix::new(n_cons, N_VARS, a_colptr, a_rowval, a_values.clone());
         let cones = [SupportedConeT::NonnegativeConeT(n_cons)];
-        let mut solver = DefaultSolver::new(&p, &q_values, &a, &b_values, &cones, clarabel_settings(settings)?)
-            .map_err(|e| clarabel_err(e.to_string()))?;
+        let mut solver = DefaultSolver::new(
+            &p,
+            &q_values,
+            &a,
+            &b_values,
+            &cones,
+            clarabel_settings(settings)?,
+        )
+        .map_err(|e| clarabel_err(e.to_string()))?;
         if !solver.is_data_update_allowed() {
             return Err(QpSetupError::UpdatesRefused);
         }
         // One solve on the placeholder data makes Clarabel create its timer
         // tables now: afterwards each solve allocates once (see tests/qp_alloc.rs).
         solver.solve();
-        Ok(Self { solver, n_rows, p_values, q_values, a_values, b_values })
+        Ok(Self {
+            solver,
+            n_rows,
+            p_values,
+            q_values,
+            a_values,
+            b_values,
+        })
     }
 
     /// Copies `problem` into Clarabel in place. Returns false if Clarabel refused
@@ -162,7 +175,11 @@ fn clarabel_settings(settings: &SolverSettings) -> Result<DefaultSettings<f64>, 
         if value.is_finite() && value > 0.0 {
             Ok(value)
         } else {
-            Err(QpSetupError::InvalidSetting { key, value, reason: "must be finite and > 0" })
+            Err(QpSetupError::InvalidSetting {
+                key,
+                value,
+                reason: "must be finite and > 0",
+            })
         }
     };
     if settings.max_iter == 0 {
@@ -185,5 +202,8 @@ fn clarabel_settings(settings: &SolverSettings) -> Result<DefaultSettings<f64>, 
         .tol_gap_abs(check("tol_gap_abs", settings.tol_gap_abs)?)
         .tol_gap_rel(check("tol_gap_rel", settings.tol_gap_rel)?)
         .build()
-        .map_err(|e| QpSetupError::Clarabel { n_rows: 0, reason: e.to_string() })
+        .map_err(|e| QpSetupError::Clarabel {
+            n_rows: 0,
+            reason: e.to_string(),
+        })
 }

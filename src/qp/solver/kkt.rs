@@ -35,7 +35,11 @@ pub fn stationarity_to(
     *out -= lower_multipliers;
     *out += upper_multipliers;
     for (o, column) in out.iter_mut().zip(problem.rows.column_iter()) {
-        let ct_lambda: f64 = column.iter().zip(row_multipliers.iter()).map(|(c, l)| c * l).sum();
+        let ct_lambda: f64 = column
+            .iter()
+            .zip(row_multipliers.iter())
+            .map(|(c, l)| c * l)
+            .sum();
         *o -= ct_lambda;
     }
 }
@@ -50,8 +54,19 @@ pub fn kkt_residuals(
     upper_multipliers: &VarVector,
 ) -> KktResiduals {
     let mut r = VarVector::zeros();
-    stationarity_to(problem, p_sym, x, row_multipliers, lower_multipliers, upper_multipliers, &mut r);
-    let mut out = KktResiduals { stationarity: r.amax(), ..KktResiduals::default() };
+    stationarity_to(
+        problem,
+        p_sym,
+        x,
+        row_multipliers,
+        lower_multipliers,
+        upper_multipliers,
+        &mut r,
+    );
+    let mut out = KktResiduals {
+        stationarity: r.amax(),
+        ..KktResiduals::default()
+    };
     let mut note = |slack: f64, multiplier: f64| {
         out.max_violation = out.max_violation.max(-slack);
         out.complementarity = out.complementarity.max((slack * multiplier).abs());
@@ -75,7 +90,9 @@ pub fn max_violation(problem: &QpProblem, x: &VarVector) -> f64 {
         worst = worst.max(problem.rows_rhs[i] - row_dot(problem, i, x));
     }
     for j in 0..N_VARS {
-        worst = worst.max(problem.lower[j] - x[j]).max(x[j] - problem.upper[j]);
+        worst = worst
+            .max(problem.lower[j] - x[j])
+            .max(x[j] - problem.upper[j]);
     }
     worst
 }
@@ -87,5 +104,11 @@ pub(crate) fn n_checked_rows(problem: &QpProblem) -> usize {
 
 /// C_i x for a row index below `n_checked_rows`.
 pub(crate) fn row_dot(problem: &QpProblem, i: usize, x: &VarVector) -> f64 {
-    problem.rows.row(i).iter().zip(x.iter()).map(|(c, v)| c * v).sum()
+    problem
+        .rows
+        .row(i)
+        .iter()
+        .zip(x.iter())
+        .map(|(c, v)| c * v)
+        .sum()
 }

@@ -75,7 +75,9 @@ impl QpProblem {
     /// True when every entry (P's upper triangle, g, C, c, lb, ub) is finite, the
     /// shapes match `n_rows` and lb ≤ ub. Hot-path safe.
     pub fn is_valid(&self, n_rows: usize) -> bool {
-        if self.rows.nrows() != n_rows || self.rows.ncols() != N_VARS || self.rows_rhs.len() != n_rows
+        if self.rows.nrows() != n_rows
+            || self.rows.ncols() != N_VARS
+            || self.rows_rhs.len() != n_rows
         {
             return false;
         }

@@ -174,7 +174,8 @@ impl RandomQpSequence {
                 *v += 0.002 * rng.normal();
             }
         }
-        self.distance_m.apply(|d| *d = (*d + 0.0005 * rng.normal()).clamp(-0.005, 1.4 * D_I_M));
+        self.distance_m
+            .apply(|d| *d = (*d + 0.0005 * rng.normal()).clamp(-0.005, 1.4 * D_I_M));
         for j in 0..N_VARS {
             if self.lower[j] < self.upper[j] {
                 self.lower[j] += 0.005 * rng.normal();
@@ -188,7 +189,8 @@ impl RandomQpSequence {
 
     /// Writes the current problem into `problem` (same row count) in place.
     pub fn fill(&self, problem: &mut QpProblem) {
-        let hessian: VarMatrix = self.task.transpose() * self.task + VarMatrix::identity() * self.tikhonov;
+        let hessian: VarMatrix =
+            self.task.transpose() * self.task + VarMatrix::identity() * self.tikhonov;
         problem.hessian = hessian;
         problem.gradient = -(self.task.transpose() * self.target);
         problem.lower = self.lower;

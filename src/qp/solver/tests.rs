@@ -7,7 +7,10 @@ use super::*;
 
 /// Clarabel-only settings at the config's tolerances.
 fn clarabel_only() -> SolverSettings {
-    SolverSettings { warm_start_enabled: false, ..SolverSettings::default() }
+    SolverSettings {
+        warm_start_enabled: false,
+        ..SolverSettings::default()
+    }
 }
 
 /// A random feasible QP: P = AᵀA + εI, rows tight or slack at a point x0 in the box.
@@ -15,7 +18,8 @@ fn random_feasible(seed: u64, n_rows: usize) -> QpProblem {
     let mut rng = SplitMix64::new(seed);
     let mut problem = QpProblem::new(n_rows);
     let a = nalgebra::SMatrix::<f64, 24, 12>::from_fn(|_, _| rng.normal());
-    problem.hessian = a.transpose() * a + VarMatrix::identity() * 10f64.powf(rng.uniform(-6.0, -1.0));
+    problem.hessian =
+        a.transpose() * a + VarMatrix::identity() * 10f64.powf(rng.uniform(-6.0, -1.0));
     problem.gradient = VarVector::from_fn(|_, _| 3.0 * rng.normal());
     problem.lower = VarVector::from_fn(|_, _| -rng.uniform(0.1, 2.0));
     problem.upper = VarVector::from_fn(|_, _| rng.uniform(0.1, 2.0));
@@ -30,7 +34,12 @@ fn random_feasible(seed: u64, n_rows: usize) -> QpProblem {
             problem.rows[(i, j)] = v;
             cx += v * x0[j];
         }
-        problem.rows_rhs[i] = cx - if rng.chance(0.3) { 0.0 } else { rng.uniform(0.0, 1.0) };
+        problem.rows_rhs[i] = cx
+            - if rng.chance(0.3) {
+                0.0
+            } else {
+                rng.uniform(0.0, 1.0)
+            };
     }
     problem
 }
@@ -42,7 +51,12 @@ fn objective(problem: &QpProblem, x: &VarVector) -> f64 {
 }
 
 /// Checks the KKT conditions of the solver's answer and multipliers.
-fn assert_kkt(solver: &QpSolver, problem: &QpProblem, x: &VarVector, tol: f64) -> Result<(), TestCaseError> {
+fn assert_kkt(
+    solver: &QpSolver,
+    problem: &QpProblem,
+    x: &VarVector,
+    tol: f64,
+) -> Result<(), TestCaseError> {
     let mut p = VarMatrix::zeros();
     problem.symmetric_hessian_to(&mut p);
     let r = kkt_residuals(
@@ -55,9 +69,21 @@ fn assert_kkt(solver: &QpSolver, problem: &QpProblem, x: &VarVector, tol: f64) -
     );
     let scale = 1.0 + problem.gradient.amax();
     prop_assert!(r.max_violation <= 1e-6, "violation {}", r.max_violation);
-    prop_assert!(r.stationarity <= tol * scale, "stationarity {}", r.stationarity);
-    prop_assert!(r.complementarity <= tol * scale, "complementarity {}", r.complementarity);
-    prop_assert!(r.min_multiplier >= 0.0, "negative multiplier {}", r.min_multiplier);
+    prop_assert!(
+        r.stationarity <= tol * scale,
+        "stationarity {}",
+        r.stationarity
+    );
+    prop_assert!(
+        r.complementarity <= tol * scale,
+        "complementarity {}",
+        r.complementarity
+    );
+    prop_assert!(
+        r.min_multiplier >= 0.0,
+        "negative multiplier {}",
+        r.min_multiplier
+    );
     Ok(())
 }
 
@@ -103,7 +129,14 @@ proptest! {
         let b = solver.solve(&problem, &mut second);
         prop_assert!(a.status.has_solution());
         prop_assert_eq!(b.status, QpStatus::Solved);
-        prop_assert_eq!(b.path, SolvePath::Warm);
+        if a.path == SolvePath::Clarabel {
+            // Clarabel's duals may leave a weakly active constraint ambiguous
+            // (z ≈ s); the warm path may need to correct it, never Clarabel.
+            prop_assert!(matches!(b.path, SolvePath::Warm | SolvePath::WarmCorrected), "{:?}", b.path);
+        } else {
+            // A certified active set is certified again on the same data.
+            prop_assert_eq!(b.path, SolvePath::Warm);
+        }
         prop_assert!((first - second).amax() <= 1e-6);
         // Clarabel's answer may be infeasible by its tolerance, so its objective is
         // only an upper bound up to that: compare with a relative slack.
@@ -190,7 +223,10 @@ fn non_finite_or_inconsistent_data_is_invalid_input() {
         assert_eq!(x, VarVector::zeros());
     }
     // A problem with another row count is refused too.
-    assert_eq!(solver.solve(&random_feasible(7, 6), &mut x).status, QpStatus::InvalidInput);
+    assert_eq!(
+        solver.solve(&random_feasible(7, 6), &mut x).status,
+        QpStatus::InvalidInput
+    );
     // And the solver still works afterwards.
     assert!(solver.solve(&base, &mut x).status.has_solution());
 }
@@ -211,7 +247,11 @@ fn in_place_updates_match_a_fresh_solver() {
         let b = fresh.solve(&problem, &mut x_fresh);
         assert_eq!(a.status, b.status);
         assert_eq!(a.iterations, b.iterations);
-        assert!((x_reused - x_fresh).amax() <= 1e-12, "diff {}", (x_reused - x_fresh).amax());
+        assert!(
+            (x_reused - x_fresh).amax() <= 1e-12,
+            "diff {}",
+            (x_reused - x_fresh).amax()
+        );
         identical += usize::from(x_reused == x_fresh);
         sequence.step();
     }
@@ -236,5 +276,3 @@ fn pinned_variables_stay_on_their_value() {
         }
     }
 }
-
-

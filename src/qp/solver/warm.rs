@@ -10,31 +10,23 @@
 //! drop the most negative multiplier), each certified the same way; if none
 //! passes, the caller runs Clarabel.
 //!
-//! The equality QP is solved by the range-space method on fixed-size storage:
-//! P̃ = L Lᵀ (P with the fixed variables' rows/columns replaced by the identity),
-//! V = L⁻¹ C̃_Aᵀ orthogonalised column by column (classical Gram–Schmidt, twice:
-//! V = Q R), so `x = L⁻ᵀ(Q(R⁻ᵀ c̃_A + Qᵀw) − w)` with w = L⁻¹ g̃ and
-//! `R λ = R⁻ᵀ c̃_A + Qᵀw`. A row whose column is (nearly) dependent on the
-//! earlier ones is left out of the working set instead of dividing by a tiny
-//! pivot, so degenerate active sets cannot produce NaN; the certificate then
-//! checks that row like any inactive one. Never allocates, never panics.
-
-use nalgebra::Cholesky;
+//! The equality QP itself is solved in `equality.rs`. Never allocates, never
+//! panics.
 
 use super::active_set::{BoundState, SolutionState};
+use super::equality::EqualityQp;
 use super::kkt::{self, KktResiduals};
 use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
 use super::types::SolverSettings;
-
-/// A row whose orthogonalised column keeps less than this fraction of its norm
-/// is treated as dependent on the rows already in the working set.
-const DEPENDENCE_TOL: f64 = 1e-9;
 
 /// Result of one warm attempt.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum WarmResult {
     /// Certified: the candidate state and x are the optimum.
-    Accepted { corrections: u32, residuals: KktResiduals },
+    Accepted {
+        corrections: u32,
+        residuals: KktResiduals,
+    },
     /// No certified answer within the correction budget.
     Refused { corrections: u32 },
 }
@@ -53,12 +45,7 @@ pub(crate) struct WarmStart {
     pub(crate) candidate: SolutionState,
     /// Candidate x.
     pub(crate) x: VarVector,
-    p_reduced: VarMatrix,
-    q_basis: VarMatrix,
-    r_factor: VarMatrix,
-    slot_rows: [usize; N_VARS],
-    slot_rhs: VarVector,
-    n_slots: usize,
+    equality: EqualityQp,
 }
 
 impl WarmStart {
@@ -67,12 +54,7 @@ impl WarmStart {
         Self {
             candidate: SolutionState::new(n_rows),
             x: VarVector::zeros(),
-            p_reduced: VarMatrix::zeros(),
-            q_basis: VarMatrix::zeros(),
-            r_factor: VarMatrix::zeros(),
-            slot_rows: [0; N_VARS],
-            slot_rhs: VarVector::zeros(),
-            n_slots: 0,
+            equality: EqualityQp::new(),
         }
     }
 
@@ -95,7 +77,10 @@ impl WarmStart {
         }
         let mut corrections = 0;
         loop {
-            if !self.solve_equality(problem, p_sym) {
+            if !self
+                .equality
+                .solve_to(problem, p_sym, &mut self.candidate, &mut self.x)
+            {
                 return WarmResult::Refused { corrections };
             }
             let (min_multiplier, most_negative) = self.assign_bound_multipliers(problem, p_sym);
@@ -109,7 +94,10 @@ impl WarmStart {
                 && residuals.stationarity <= settings.warm_tol_stationarity
                 && self.x.iter().all(|v| v.is_finite())
             {
-                return WarmResult::Accepted { corrections, residuals };
+                return WarmResult::Accepted {
+                    corrections,
+                    residuals,
+                };
             }
             if corrections >= settings.warm_max_corrections {
                 return WarmResult::Refused { corrections };
@@ -145,139 +133,6 @@ impl WarmStart {
         }
     }
 
-    /// Solves the equality QP of the working set into `self.x` and the active
-    /// rows' λ. Rows found dependent leave the working set. False if P̃ is not
-    /// positive definite.
-    fn solve_equality(&mut self, problem: &QpProblem, p_sym: &VarMatrix) -> bool {
-        // x_B for fixed variables; P̃ and g̃ (stored in self.x as w's source).
-        let mut x_fixed = VarVector::zeros();
-        let mut is_fixed = [false; N_VARS];
-        for j in 0..N_VARS {
-            match self.candidate.bounds[j] {
-                BoundState::Free => {}
-                BoundState::Lower => (x_fixed[j], is_fixed[j]) = (problem.lower[j], true),
-                BoundState::Upper => (x_fixed[j], is_fixed[j]) = (problem.upper[j], true),
-            }
-        }
-        let mut g_reduced = problem.gradient + p_sym * x_fixed;
-        self.p_reduced = *p_sym;
-        for j in 0..N_VARS {
-            if is_fixed[j] {
-                self.p_reduced.row_mut(j).fill(0.0);
-                self.p_reduced.column_mut(j).fill(0.0);
-                self.p_reduced[(j, j)] = 1.0;
-                g_reduced[j] = -x_fixed[j];
-            }
-        }
-        let Some(chol) = Cholesky::new(self.p_reduced) else {
-            return false;
-        };
-        let l = chol.l_dirty();
-        let mut w = g_reduced;
-        if !l.solve_lower_triangular_mut(&mut w) {
-            return false;
-        }
-
-        // Orthogonalise the active rows' columns V = L⁻¹ C̃ᵀ into Q R.
-        self.n_slots = 0;
-        for i in 0..kkt::n_checked_rows(problem) {
-            let Some(&active) = self.candidate.rows.get(i) else { break };
-            if let Some(lambda) = self.candidate.row_multipliers.get_mut(i) {
-                *lambda = 0.0;
-            }
-            if !active {
-                continue;
-            }
-            let mut v = VarVector::zeros();
-            let mut rhs = problem.rows_rhs[i];
-            for j in 0..N_VARS {
-                let cij = problem.rows[(i, j)];
-                if is_fixed[j] {
-                    rhs -= cij * x_fixed[j];
-                } else {
-                    v[j] = cij;
-                }
-            }
-            let keep = l.solve_lower_triangular_mut(&mut v) && self.push_column(v);
-            if keep {
-                self.slot_rows[self.n_slots] = i;
-                self.slot_rhs[self.n_slots] = rhs;
-                self.n_slots += 1;
-            } else if let Some(row) = self.candidate.rows.get_mut(i) {
-                *row = false;
-            }
-        }
-
-        // t = R⁻ᵀ c̃_A (forward), u = t + Qᵀ w, R λ = u (backward).
-        let k = self.n_slots;
-        let mut u = VarVector::zeros();
-        for a in 0..k {
-            let mut t = self.slot_rhs[a];
-            for b in 0..a {
-                t -= self.r_factor[(b, a)] * u[b];
-            }
-            u[a] = t / self.r_factor[(a, a)];
-        }
-        for a in 0..k {
-            u[a] += self.q_basis.column(a).dot(&w);
-        }
-        // y = Q u − w, then x = L⁻ᵀ y.
-        let mut y = -w;
-        for a in 0..k {
-            y += self.q_basis.column(a) * u[a];
-        }
-        for a in (0..k).rev() {
-            let mut s = u[a];
-            for b in (a + 1)..k {
-                s -= self.r_factor[(a, b)] * u[b];
-            }
-            u[a] = s / self.r_factor[(a, a)];
-            if let Some(lambda) = self.candidate.row_multipliers.get_mut(self.slot_rows[a]) {
-                *lambda = u[a];
-            }
-        }
-        if !l.tr_solve_lower_triangular_mut(&mut y) {
-            return false;
-        }
-        // Fixed variables sit exactly on their bound.
-        for j in 0..N_VARS {
-            self.x[j] = if is_fixed[j] { x_fixed[j] } else { y[j] };
-        }
-        true
-    }
-
-    /// Appends the column `v` (= L⁻¹ C̃_iᵀ) to Q R. False (and no change) if it
-    /// is dependent on the columns already there, or there is no room left.
-    fn push_column(&mut self, mut v: VarVector) -> bool {
-        let k = self.n_slots;
-        let norm0 = v.norm();
-        if k >= N_VARS || !(norm0.is_finite() && norm0 > 0.0) {
-            return false;
-        }
-        let mut h = VarVector::zeros();
-        for _pass in 0..2 {
-            for a in 0..k {
-                let qa = self.q_basis.column(a);
-                let coeff = qa.dot(&v);
-                v -= qa * coeff;
-                h[a] += coeff;
-            }
-        }
-        let norm = v.norm();
-        if !(norm > DEPENDENCE_TOL * norm0) {
-            return false;
-        }
-        for a in 0..k {
-            self.r_factor[(a, k)] = h[a];
-        }
-        for a in k..N_VARS {
-            self.r_factor[(a, k)] = 0.0;
-        }
-        self.r_factor[(k, k)] = norm;
-        self.q_basis.set_column(k, &(v / norm));
-        true
-    }
-
     /// Sets μ_lb/μ_ub of the fixed variables from the stationarity residual and
     /// returns the most negative multiplier (rows and bounds, before clamping;
     /// 0 if none is negative) with its constraint.
@@ -288,7 +143,15 @@ impl WarmStart {
     ) -> (f64, Option<Constraint>) {
         let mut r = VarVector::zeros();
         let zero = VarVector::zeros();
-        kkt::stationarity_to(problem, p_sym, &self.x, &self.candidate.row_multipliers, &zero, &zero, &mut r);
+        kkt::stationarity_to(
+            problem,
+            p_sym,
+            &self.x,
+            &self.candidate.row_multipliers,
+            &zero,
+            &zero,
+            &mut r,
+        );
         let mut worst = (0.0_f64, None);
         for (i, lambda) in self.candidate.row_multipliers.iter().enumerate() {
             if *lambda < worst.0 {

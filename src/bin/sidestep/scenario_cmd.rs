@@ -1,0 +1,99 @@
+//! `sidestep scenario`: run the paper's experiments in-process and write their
+//! trajectories, metrics and figures.
+
+use std::path::{Path, PathBuf};
+
+use sidestep::config::{default_config_path, load_controller_config, LoadedConfig};
+use sidestep::control::ControllerModel;
+use sidestep::gait::{list_scenarios, load_scenario, load_scenario_named, scenarios_dir, ScenarioSpec};
+use sidestep::scenario::{run_scenario, write_outputs, RunOptions, ScenarioRun};
+use sidestep::sim::Tracking;
+
+/// Options of `sidestep scenario`.
+pub struct ScenarioArgs {
+    pub scenario: Option<String>,
+    pub all: bool,
+    pub no_avoidance: bool,
+    pub out: PathBuf,
+    pub config: Option<PathBuf>,
+    pub lag_ms: Option<f64>,
+    pub figures: bool,
+}
+
+/// Loads a scenario by file path or by name in `config/scenarios/`.
+pub fn resolve_scenario(arg: &str) -> Result<ScenarioSpec, String> {
+    let path = Path::new(arg);
+    let spec = if path.is_file() {
+        load_scenario(path)
+    } else {
+        load_scenario_named(&scenarios_dir(), arg)
+    };
+    spec.map_err(|e| {
+        format!(
+            "{e}(known scenarios: {})",
+            list_scenarios(&scenarios_dir()).join(", ")
+        )
+    })
+}
+
+pub fn run(args: ScenarioArgs) -> Result<(), String> {
+    let config_path = args.config.clone().unwrap_or_else(default_config_path);
+    let loaded = load_controller_config(&config_path).map_err(|e| e.to_string())?;
+    let names: Vec<String> = match (&args.scenario, args.all) {
+        (_, true) => list_scenarios(&scenarios_dir()),
+        (Some(s), false) => vec![s.clone()],
+        (None, false) => return Err("name a scenario, or pass --all".into()),
+    };
+    let tracking = match args.lag_ms {
+        Some(ms) if ms > 0.0 => Tracking::FirstOrderLag { tau_s: ms / 1e3 },
+        _ => Tracking::Perfect,
+    };
+    let mut runs = Vec::new();
+    for name in &names {
+        let spec = resolve_scenario(name)?;
+        let modes: &[bool] = if args.all {
+            &[true, false]
+        } else if args.no_avoidance {
+            &[false]
+        } else {
+            &[true]
+        };
+        for &avoidance in modes {
+            let run = run_one(&loaded, &spec, avoidance, tracking, &args)?;
+            runs.push(run);
+        }
+    }
+    println!("{}", summary_table(&runs.iter().collect::<Vec<_>>()));
+    println!("results in {}", args.out.display());
+    Ok(())
+}
+
+fn run_one(
+    loaded: &LoadedConfig,
+    spec: &ScenarioSpec,
+    avoidance: bool,
+    tracking: Tracking,
+    args: &ScenarioArgs,
+) -> Result<ScenarioRun, String> {
+    let mut model = ControllerModel::from_config(loaded).map_err(|e| e.to_string())?;
+    let run = run_scenario(spec, &mut model, RunOptions { avoidance, tracking })?;
+    let mut files = write_outputs(&run, &args.out).map_err(|e| e.to_string())?;
+    if args.figures {
+        files.extend(
+            sidestep::scenario::plots::write_figures(&run, &model, &loaded.config.segments, &args.out)
+                .map_err(|e| e.to_string())?,
+        );
+    }
+    eprintln!(
+        "{} ({}): {} files",
+        spec.name,
+        if avoidance { "avoidance" } else { "no avoidance" },
+        files.len()
+    );
+    Ok(run)
+}
+
+/// The summary table of several runs.
+pub fn summary_table(runs: &[&ScenarioRun]) -> String {
+    sidestep::scenario::plots::write_summary_table(runs)
+}

@@ -1,0 +1,322 @@
+//! Snapshots of the collision model (paper Figs 7, 11): side (x-z) and front (y-z)
+//! views of every leg volume at a few instants, with the obstacle boxes and the
+//! ground. Volumes are placed with world_T_link = world_T_pelvis · pelvis_T_link (FK
+//! at the recorded joint angles) and drawn as their exact projected outlines.
+
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::instants::{min_distance_tick, snapshot_ticks};
+use super::outline::{clip_to_box, convex_hull, rounded_hull, P2};
+use super::render::{centred_font, equal_aspect, font, leg_color, legend, outline_path, title_strip, FigResult, Figure, Mark};
+use super::render::OBSTACLE;
+use crate::config::schema::SegmentSection;
+use crate::control::ControllerModel;
+use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace};
+use crate::scenario::{ScenarioRun, TickRecord};
+
+/// Disk samples per turn of a projected outline.
+const ARC_STEPS: usize = 64;
+/// Plot width of one panel (px); its height follows the common extents.
+const PLOT_W_PX: u32 = 330;
+const MARGIN_PX: u32 = 8;
+const Y_LABELS_PX: u32 = 62;
+const X_LABELS_PX: u32 = 45;
+const PANEL_TITLE_PX: u32 = 30;
+const TITLE_PX: u32 = 40;
+const LEGEND_PX: u32 = 40;
+/// Obstacles farther than this from the legs (m, horizontally) are left out of a view.
+const OBSTACLE_REACH_M: f64 = 0.25;
+
+/// The two drawing planes.
+#[derive(Clone, Copy)]
+enum View {
+    /// x forward to the right, z up: seen from the robot's right.
+    Side,
+    /// y (left) to the right, z up: seen from ahead.
+    Front,
+}
+
+impl View {
+    fn project(self, p: &Point3<f64>) -> P2 {
+        match self {
+            View::Side => [p.x, p.z],
+            View::Front => [p.y, p.z],
+        }
+    }
+}
+
+/// One panel's outlines: (leg, outline) of every volume, and obstacle outlines.
+struct Panel {
+    volumes: Vec<(usize, Vec<P2>)>,
+    obstacles: Vec<Vec<P2>>,
+    /// Horizontal centre of the legs (m).
+    centre_m: f64,
+}
+
+/// The snapshot figure of a run.
+pub(crate) struct Snapshots<'a> {
+    run: &'a ScenarioRun,
+    ticks: Vec<usize>,
+    min_tick: Option<(usize, f64)>,
+    /// `panels[view][snapshot]`, view 0 side, 1 front.
+    panels: [Vec<Panel>; 2],
+    /// Common extents (m): horizontal width, and the height range.
+    width_m: f64,
+    z_m: (f64, f64),
+}
+
+/// Core points (link frame, m) and radius of a segment's volume; `None` for an unknown kind.
+fn volume_core(s: &SegmentSection) -> Option<(Vec<Point3<f64>>, f64)> {
+    let p = |v: [f64; 3]| Point3::new(v[0], v[1], v[2]);
+    match s.kind.as_str() {
+        "capsule" => Some((vec![p(s.a_m?), p(s.b_m?)], s.radius_m)),
+        "round_box" => {
+            let (c, h) = (s.center_m?, s.half_extents_m?);
+            let corners = (0..8)
+                .map(|i| {
+                    let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+                    Point3::new(c[0] + sign(1) * h[0], c[1] + sign(2) * h[1], c[2] + sign(4) * h[2])
+                })
+                .collect();
+            Some((corners, s.radius_m))
+        }
+        _ => None,
+    }
+}
+
+/// Pose of the pelvis in the world at a record.
+pub(crate) fn world_t_pelvis(r: &TickRecord) -> Isometry3<f64> {
+    let [w, x, y, z] = r.pelvis_quat;
+    Isometry3::from_parts(
+        Translation3::new(r.pelvis_m[0], r.pelvis_m[1], r.pelvis_m[2]),
+        UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
+    )
+}
+
+/// World-frame core points, radius and leg of every volume at record `r`.
+pub(crate) fn world_volumes(
+    model: &ControllerModel,
+    segments: &[SegmentSection],
+    ws: &mut KinematicsWorkspace,
+    r: &TickRecord,
+) -> Vec<(usize, Vec<Point3<f64>>, f64)> {
+    forward_kinematics(&model.robot, ws, &JointVector::from_column_slice(&r.q_rad));
+    let world_t_pelvis = world_t_pelvis(r);
+    segments
+        .iter()
+        .filter_map(|s| {
+            let link = model.robot.link_id(&s.link)?;
+            let leg = model
+                .segments
+                .iter()
+                .find(|g| g.name == s.name)
+                .map(|g| g.leg)
+                .or_else(|| model.robot.link_leg(link))
+                .unwrap_or(0);
+            let (core, radius_m) = volume_core(s)?;
+            let world_t_link = world_t_pelvis * ws.pelvis_T_link(link);
+            Some((leg, core.iter().map(|p| world_t_link * p).collect(), radius_m))
+        })
+        .collect()
+}
+
+/// The 8 corners of an obstacle box in the world (m).
+fn box_corners(o: &crate::gait::ObstacleBox) -> Vec<Point3<f64>> {
+    let (t, h) = (o.world_t_box(), o.half_extents_m());
+    (0..8)
+        .map(|i| {
+            let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+            t * Point3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z)
+        })
+        .collect()
+}
+
+fn extent(points: impl Iterator<Item = f64>) -> (f64, f64) {
+    points.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| if v.is_finite() { (lo.min(v), hi.max(v)) } else { (lo, hi) })
+}
+
+impl<'a> Snapshots<'a> {
+    /// Chooses the instants and computes every outline.
+    pub(crate) fn new(run: &'a ScenarioRun, model: &ControllerModel, segments: &[SegmentSection]) -> Self {
+        let ticks = snapshot_ticks(run);
+        let mut ws = KinematicsWorkspace::new(&model.robot);
+        let boxes: Vec<Vec<Point3<f64>>> = run.obstacles.iter().map(box_corners).collect();
+        let mut panels: [Vec<Panel>; 2] = [Vec::new(), Vec::new()];
+        for &k in &ticks {
+            let Some(r) = run.records.get(k) else { continue };
+            let vols = world_volumes(model, segments, &mut ws, r);
+            for (vi, view) in [View::Side, View::Front].into_iter().enumerate() {
+                let volumes: Vec<(usize, Vec<P2>)> = vols
+                    .iter()
+                    .map(|(leg, core, radius)| {
+                        let core: Vec<P2> = core.iter().map(|p| view.project(p)).collect();
+                        (*leg, rounded_hull(&core, *radius, ARC_STEPS))
+                    })
+                    .collect();
+                let (lo, hi) = extent(volumes.iter().flat_map(|v| v.1.iter().map(|p| p[0])));
+                let obstacles = boxes
+                    .iter()
+                    .map(|b| convex_hull(&b.iter().map(|p| view.project(p)).collect::<Vec<_>>()))
+                    .filter(|o| {
+                        let (olo, ohi) = extent(o.iter().map(|p| p[0]));
+                        olo < hi + OBSTACLE_REACH_M && ohi > lo - OBSTACLE_REACH_M
+                    })
+                    .collect();
+                panels[vi].push(Panel { volumes, obstacles, centre_m: 0.5 * (lo + hi) });
+            }
+        }
+        // Common extents: the widest panel, and every height (ground included).
+        let mut width_m: f64 = 0.3;
+        let (mut z_lo, mut z_hi) = (0.0f64, 0.3f64);
+        for p in panels.iter().flatten() {
+            let (lo, hi) = extent(p.volumes.iter().flat_map(|v| v.1.iter().map(|q| q[0])));
+            width_m = width_m.max(hi - lo + 0.06);
+            let (zl, zh) = extent(p.volumes.iter().flat_map(|v| v.1.iter().map(|q| q[1])));
+            let (ol, oh) = extent(p.obstacles.iter().flatten().map(|q| q[1]));
+            z_lo = z_lo.min(zl).min(ol);
+            z_hi = z_hi.max(zh).max(oh);
+        }
+        Self {
+            run,
+            ticks,
+            min_tick: min_distance_tick(run),
+            panels,
+            width_m,
+            z_m: (z_lo - 0.02, z_hi + 0.03),
+        }
+    }
+
+    /// Record indices shown, in time order.
+    #[cfg(test)]
+    pub(crate) fn ticks(&self) -> &[usize] {
+        &self.ticks
+    }
+
+    fn plot_h_px(&self) -> u32 {
+        let ratio = (self.z_m.1 - self.z_m.0) / self.width_m.max(1e-3);
+        ((f64::from(PLOT_W_PX) * ratio) as u32).clamp(200, 900)
+    }
+
+    fn panel_px(&self) -> (u32, u32) {
+        (
+            PLOT_W_PX + 2 * MARGIN_PX + Y_LABELS_PX,
+            self.plot_h_px() + 2 * MARGIN_PX + X_LABELS_PX + PANEL_TITLE_PX,
+        )
+    }
+
+    fn draw_panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, view: usize, i: usize, text: bool) -> FigResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let Some(panel) = self.panels.get(view).and_then(|p| p.get(i)) else {
+            return Ok(());
+        };
+        let k = self.ticks.get(i).copied().unwrap_or(0);
+        let area = if text {
+            let t = self.run.records.get(k).map_or(0.0, |r| r.time_s);
+            let mut title = format!("{}, t = {t:.2} s", if view == 0 { "side (x-z)" } else { "front (y-z, from ahead)" });
+            if let Some((_, d)) = self.min_tick.filter(|m| m.0 == k) {
+                title.push_str(&format!(", min d {:.1} mm", d * 1e3));
+            }
+            let (top, rest) = area.split_vertically(PANEL_TITLE_PX);
+            let (w, h) = top.dim_in_pixel();
+            top.draw_text(&title, &centred_font(16), (w as i32 / 2, h as i32 / 2))?;
+            rest
+        } else {
+            area.clone()
+        };
+        let (lx, ly) = if text { (Y_LABELS_PX, X_LABELS_PX) } else { (0, 0) };
+        let (w, h) = area.dim_in_pixel();
+        let plot = (w.saturating_sub(2 * MARGIN_PX + lx), h.saturating_sub(2 * MARGIN_PX + ly));
+        let half = 0.5 * self.width_m;
+        let (xr, zr) = equal_aspect(panel.centre_m - half..panel.centre_m + half, self.z_m.0..self.z_m.1, plot);
+        let (bx, bz) = ((xr.start, xr.end), (zr.start, zr.end));
+        let mut chart = ChartBuilder::on(&area)
+            .margin(MARGIN_PX)
+            .x_label_area_size(ly)
+            .y_label_area_size(lx)
+            .build_cartesian_2d(xr.clone(), zr)?;
+        let two_decimals = |v: &f64| format!("{v:.2}");
+        let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(RGBColor(240, 240, 240)).bold_line_style(RGBColor(215, 215, 215));
+        if text {
+            mesh.x_desc(if view == 0 { "x (m)" } else { "y (m)" })
+                .y_desc("z (m)")
+                .label_style(font(13))
+                .axis_desc_style(font(15))
+                .x_labels(5)
+                .x_label_formatter(&two_decimals)
+                .y_label_formatter(&two_decimals);
+        }
+        mesh.draw()?;
+        chart.draw_series(std::iter::once(PathElement::new([(xr.start, 0.0), (xr.end, 0.0)], BLACK.stroke_width(2))))?;
+        for o in &panel.obstacles {
+            let c = clip_to_box(o, bx, bz);
+            if c.len() >= 3 {
+                let pts: Vec<(f64, f64)> = c.iter().map(|p| (p[0], p[1])).collect();
+                chart.draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.mix(0.85).filled())))?;
+            }
+        }
+        for (leg, outline) in &panel.volumes {
+            let c = clip_to_box(outline, bx, bz);
+            if c.len() < 3 {
+                continue;
+            }
+            let pts: Vec<(f64, f64)> = c.iter().map(|p| (p[0], p[1])).collect();
+            let color = leg_color(*leg);
+            chart.draw_series(std::iter::once(Polygon::new(pts, color.mix(0.12).filled())))?;
+            chart.draw_series(std::iter::once(PathElement::new(outline_path(&c), color.stroke_width(2))))?;
+        }
+        Ok(())
+    }
+}
+
+impl Figure for Snapshots<'_> {
+    fn suffix(&self) -> &'static str {
+        "snapshots"
+    }
+
+    fn size_px(&self) -> (u32, u32) {
+        let (w, h) = self.panel_px();
+        let n = self.ticks.len().max(1) as u32;
+        (n * w, 2 * h + TITLE_PX + LEGEND_PX)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, text: bool) -> FigResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let run = self.run;
+        let area = if text {
+            let title = format!(
+                "{}: leg volumes at {} instants, avoidance {}",
+                run.name,
+                self.ticks.len(),
+                if run.avoidance { "on" } else { "off" }
+            );
+            title_strip(root, &title, TITLE_PX)?
+        } else {
+            root.clone()
+        };
+        let (_, h) = area.dim_in_pixel();
+        let (grid, legend_area) = area.split_vertically(h.saturating_sub(LEGEND_PX));
+        let n = self.ticks.len().max(1);
+        for (cell, area) in grid.split_evenly((2, n)).iter().enumerate() {
+            self.draw_panel(area, cell / n, cell % n, text)?;
+        }
+        if text {
+            let mut entries = vec![
+                ("left leg", leg_color(0), Mark::Solid),
+                ("right leg", leg_color(1), Mark::Solid),
+                ("ground", BLACK, Mark::Solid),
+            ];
+            if !run.obstacles.is_empty() {
+                entries.push(("obstacle", OBSTACLE, Mark::Filled));
+            }
+            legend(&legend_area, &entries)?;
+        }
+        Ok(())
+    }
+}

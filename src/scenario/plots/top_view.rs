@@ -1,0 +1,198 @@
+//! Top view of the feet (paper Figs 5, 6, 8, 10): sole trajectories (reference dashed,
+//! measured solid; left blue, right red), planned and landed footprints, footsteps
+//! moved by eq 31 and the obstacles' footprints, x forward, y left, equal aspect.
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use super::render::{bounds, equal_aspect, font, leg_color, legend, outline_path, title_strip, FigResult, Figure, Mark};
+use super::render::{MOVED, OBSTACLE};
+use crate::gait::{FootRectangle, Footstep};
+use crate::scenario::ScenarioRun;
+
+/// Canvas width (px); the height follows the data's aspect.
+const WIDTH_PX: u32 = 1500;
+/// Pixels around the plot: margin, y labels; title, x labels, legend strip.
+const MARGIN_PX: u32 = 12;
+const Y_LABELS_PX: u32 = 75;
+const X_LABELS_PX: u32 = 55;
+const TITLE_PX: u32 = 40;
+const LEGEND_PX: u32 = 40;
+
+/// The top-view figure of a run.
+pub(crate) struct TopView<'a> {
+    run: &'a ScenarioRun,
+    /// Sole trajectories thinned to 0.5 mm steps: [leg][reference, measured] (m).
+    paths: [[Vec<(f64, f64)>; 2]; 2],
+    /// Bounds of everything drawn (m), before the equal-aspect growth.
+    x_m: std::ops::Range<f64>,
+    y_m: std::ops::Range<f64>,
+}
+
+impl<'a> TopView<'a> {
+    /// Gathers the run's paths and the extent of the figure.
+    pub(crate) fn new(run: &'a ScenarioRun) -> Self {
+        let paths = [0, 1].map(|leg| {
+            [
+                thin(run.records.iter().map(|r| (r.sole_ref_m[leg][0], r.sole_ref_m[leg][1]))),
+                thin(run.records.iter().map(|r| (r.sole_m[leg][0], r.sole_m[leg][1]))),
+            ]
+        });
+        let rect = FootRectangle::PAPER;
+        let mut pts: Vec<[f64; 2]> = paths.iter().flatten().flatten().map(|p| [p.0, p.1]).collect();
+        for f in footprints(run) {
+            pts.extend(rect.corners_world(&f.1).iter().map(|c| [c.x, c.y]));
+        }
+        for o in &run.obstacles {
+            pts.extend(o.footprint_world().iter().map(|c| [c.x, c.y]));
+        }
+        let (x_m, y_m) = bounds(pts, 0.03);
+        Self { run, paths, x_m, y_m }
+    }
+
+    fn plot_px(&self) -> (u32, u32) {
+        let w = WIDTH_PX - 2 * MARGIN_PX - Y_LABELS_PX;
+        let ratio = (self.y_m.end - self.y_m.start) / (self.x_m.end - self.x_m.start).max(1e-6);
+        (w, ((f64::from(w) * ratio) as u32).clamp(260, 900))
+    }
+}
+
+/// Every footprint to draw: (leg, pose, kind).
+fn footprints(run: &ScenarioRun) -> Vec<(usize, Footstep, Kind)> {
+    let mut out = Vec::new();
+    for (leg, f) in run.initial_footsteps.iter().enumerate() {
+        out.push((leg, *f, Kind::Landed));
+    }
+    for (k, plan) in run.planned_footsteps.iter().enumerate() {
+        out.push((plan.leg, plan.pose, Kind::Planned));
+        if let Some(fin) = run.final_footsteps.get(k) {
+            if (fin.pose.position_m - plan.pose.position_m).norm() > 1e-3 {
+                out.push((fin.leg, fin.pose, Kind::Moved));
+            }
+        }
+    }
+    for l in &run.landings {
+        let yaw_rad = run.final_footsteps.get(l.step).map_or(0.0, |s| s.pose.yaw_rad);
+        let pose = Footstep {
+            position_m: nalgebra::Vector2::new(l.landed_m[0], l.landed_m[1]),
+            yaw_rad,
+        };
+        out.push((l.leg, pose, Kind::Landed));
+    }
+    out
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    Planned,
+    Moved,
+    Landed,
+}
+
+/// Drops points closer than 0.5 mm to the last kept one (stance phases repeat).
+pub(crate) fn thin(points: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for p in points.filter(|p| p.0.is_finite() && p.1.is_finite()) {
+        match out.last() {
+            Some(q) if (p.0 - q.0).hypot(p.1 - q.1) < 5e-4 => {}
+            _ => out.push(p),
+        }
+    }
+    out
+}
+
+impl Figure for TopView<'_> {
+    fn suffix(&self) -> &'static str {
+        "top"
+    }
+
+    fn size_px(&self) -> (u32, u32) {
+        let (_, h) = self.plot_px();
+        (WIDTH_PX, h + 2 * MARGIN_PX + TITLE_PX + X_LABELS_PX + LEGEND_PX)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, text: bool) -> FigResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let run = self.run;
+        let area = if text {
+            let title = format!(
+                "{}: top view of the feet, avoidance {}, min distance {:.1} mm",
+                run.name,
+                if run.avoidance { "on" } else { "off" },
+                run.metrics.min_distance_m * 1e3
+            );
+            title_strip(root, &title, TITLE_PX)?
+        } else {
+            root.clone()
+        };
+        let (w, h) = area.dim_in_pixel();
+        let (chart_area, legend_area) = area.split_vertically(h.saturating_sub(LEGEND_PX));
+        let (lx, ly) = if text { (Y_LABELS_PX, X_LABELS_PX) } else { (0, 0) };
+        let plot = (
+            w.saturating_sub(2 * MARGIN_PX + lx),
+            (h.saturating_sub(LEGEND_PX)).saturating_sub(2 * MARGIN_PX + ly),
+        );
+        let (xr, yr) = equal_aspect(self.x_m.clone(), self.y_m.clone(), plot);
+        let mut chart = ChartBuilder::on(&chart_area)
+            .margin(MARGIN_PX)
+            .x_label_area_size(ly)
+            .y_label_area_size(lx)
+            .build_cartesian_2d(xr, yr)?;
+        let two_decimals = |v: &f64| format!("{v:.2}");
+        let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(RGBColor(235, 235, 235)).bold_line_style(RGBColor(205, 205, 205));
+        if text {
+            mesh.x_desc("x (m)").y_desc("y (m)").label_style(font(15)).axis_desc_style(font(17));
+            mesh.x_label_formatter(&two_decimals).y_label_formatter(&two_decimals);
+        }
+        mesh.draw()?;
+        for o in &run.obstacles {
+            let c: Vec<(f64, f64)> = o.footprint_world().iter().map(|c| (c.x, c.y)).collect();
+            chart.draw_series(std::iter::once(Polygon::new(c.clone(), OBSTACLE.mix(0.8).filled())))?;
+            let ring = outline_path(&c.iter().map(|p| [p.0, p.1]).collect::<Vec<_>>());
+            chart.draw_series(std::iter::once(PathElement::new(ring, RGBColor(90, 90, 90))))?;
+        }
+        let rect = FootRectangle::PAPER;
+        for (leg, pose, kind) in footprints(run) {
+            let ring = outline_path(&rect.corners_world(&pose).map(|c| [c.x, c.y]));
+            match kind {
+                Kind::Planned => {
+                    let s = leg_color(leg).mix(0.9).stroke_width(1);
+                    chart.draw_series(std::iter::once(DashedPathElement::new(ring, 6, 4, s)))?;
+                }
+                Kind::Moved => {
+                    let s = MOVED.stroke_width(2);
+                    chart.draw_series(std::iter::once(DashedPathElement::new(ring, 6, 4, s)))?;
+                }
+                Kind::Landed => {
+                    chart.draw_series(std::iter::once(PathElement::new(ring, leg_color(leg).stroke_width(2))))?;
+                }
+            }
+        }
+        for (leg, [reference, measured]) in self.paths.iter().enumerate() {
+            let c = leg_color(leg);
+            chart.draw_series(DashedLineSeries::new(reference.iter().copied(), 8, 5, c.mix(0.8).stroke_width(2)))?;
+            chart.draw_series(LineSeries::new(measured.iter().copied(), c.stroke_width(2)))?;
+        }
+        if text {
+            let mut entries = vec![
+                ("left reference / planned", leg_color(0), Mark::Dashed),
+                ("left measured / landed", leg_color(0), Mark::Solid),
+                ("right reference / planned", leg_color(1), Mark::Dashed),
+                ("right measured / landed", leg_color(1), Mark::Solid),
+            ];
+            if footprints(run).iter().any(|f| f.2 == Kind::Moved) {
+                entries.push(("footstep moved by eq 31", MOVED, Mark::Dashed));
+            }
+            if !run.obstacles.is_empty() {
+                entries.push(("obstacle", OBSTACLE, Mark::Filled));
+            }
+            legend(&legend_area, &entries)?;
+        }
+        Ok(())
+    }
+}
+

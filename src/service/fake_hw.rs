@@ -1,0 +1,137 @@
+//! `sidestep fake-hw`: the kinematic plant as a HAL stand-in. Publishes a sensor
+//! snapshot every period, follows the newest valid joint targets, anchors the
+//! support sole (from the gait reference) for the floating base. Doubles as the
+//! stress tool: it can publish NaN, wrong-version and backwards-sequence samples.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use nalgebra::Isometry3;
+
+use crate::control::ControllerModel;
+use crate::ipc::{self, IpcNode};
+use crate::model::N_JOINTS;
+use crate::msg::{
+    self, fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, MessageHeader, SensorSnapshotV1,
+    FORMAT_VERSION,
+};
+use crate::rt::{self, PeriodicTimer};
+use crate::sim::{KinematicPlant, PlantSettings, Tracking};
+
+/// Fault injection: every Nth sample is corrupted in one way (0: never).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FaultInjection {
+    pub nan_every: u64,
+    pub wrong_version_every: u64,
+    pub backwards_every: u64,
+}
+
+/// Fake-HAL options.
+#[derive(Clone, Debug)]
+pub struct FakeHwOptions {
+    pub prefix: String,
+    pub period_ns: u64,
+    pub tracking: Tracking,
+    pub faults: FaultInjection,
+    /// Stop after this many snapshots (None: until SIGINT/SIGTERM).
+    pub max_samples: Option<u64>,
+}
+
+/// What the fake HAL did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FakeHwSummary {
+    pub published: u64,
+    pub targets_received: u64,
+    pub targets_rejected: u64,
+    pub nan_sent: u64,
+    pub wrong_version_sent: u64,
+    pub backwards_sent: u64,
+}
+
+/// Runs the fake HAL until `stop` (or `max_samples`).
+pub fn run_fake_hw(model: &ControllerModel, options: &FakeHwOptions, stop: &AtomicBool) -> Result<FakeHwSummary, String> {
+    let e = |e: ipc::IpcError| e.to_string();
+    let node = IpcNode::new(&options.prefix, "sidestep_fake_hw").map_err(e)?;
+    let mut sensor_port = node.publisher::<SensorSnapshotV1>(&ipc::SENSORS).map_err(e)?;
+    let mut targets_port = node.subscriber::<JointTargetsV1>(&ipc::JOINT_TARGETS).map_err(e)?;
+    let mut gait_port = node.subscriber::<GaitReferenceV1>(&ipc::GAIT_REF).map_err(e)?;
+    let robot = &model.robot;
+    let ranges = JointRanges::new(
+        robot.lower_limits_rad().as_slice(),
+        robot.upper_limits_rad().as_slice(),
+        model.velocity_limit_rad_s.as_slice(),
+    )
+    .and_then(|r| r.widened(model.joint_range_margin_rad, 10.0 * model.velocity_limit_rad_s.max()))
+    .map_err(|e| e.to_string())?;
+    let mut plant = KinematicPlant::new(
+        robot,
+        model.stance_rad,
+        0,
+        Isometry3::identity(),
+        PlantSettings { tracking: options.tracking },
+    );
+    let (mut snapshot, mut targets, mut gait) =
+        (SensorSnapshotV1::zeroed(), JointTargetsV1::zeroed(), GaitReferenceV1::zeroed());
+    let mut target_q = model.stance_rad;
+    let mut target_seq = msg::SequenceTracker::new();
+    let epoch = fresh_publisher_epoch();
+    let dt_s = options.period_ns as f64 * 1e-9;
+    let mut summary = FakeHwSummary::default();
+    let mut timer = PeriodicTimer::new(options.period_ns, rt::monotonic_ns() + options.period_ns);
+    let mut seq = 0u64;
+    let max = options.max_samples.unwrap_or(u64::MAX);
+    let every = |n: u64, k: u64| n > 0 && k % n == n - 1;
+    while !stop.load(Ordering::Relaxed) && summary.published < max {
+        let timing = timer.wait_next();
+        if let Ok(true) = targets_port.receive_latest(&mut targets) {
+            match targets.validate(&ranges).and_then(|()| target_seq.accept(&targets.header)) {
+                Ok(()) => {
+                    summary.targets_received += 1;
+                    for (i, q) in targets.q_target_rad.iter().take(N_JOINTS).enumerate() {
+                        target_q[i] = *q;
+                    }
+                }
+                Err(_) => summary.targets_rejected += 1,
+            }
+        }
+        plant.step(robot, &target_q, dt_s);
+        if let Ok(true) = gait_port.receive_latest(&mut gait) {
+            match msg::Support::from_u8(gait.support) {
+                Some(msg::Support::Left) => plant.set_anchor_leg(0),
+                Some(msg::Support::Right) => plant.set_anchor_leg(1),
+                _ => {}
+            }
+        }
+        let k = summary.published;
+        snapshot.joint_count = N_JOINTS as u32;
+        for i in 0..N_JOINTS {
+            snapshot.q_rad[i] = plant.q_rad()[i];
+            snapshot.qdot_rad_s[i] = plant.qdot_rad_s()[i];
+        }
+        let anchor = plant.anchor_leg();
+        snapshot.foot_contact = [0, 1].map(|leg| {
+            let on = leg == anchor || msg::Support::from_u8(gait.support) == Some(msg::Support::Double);
+            if on { msg::Contact::Made } else { msg::Contact::None }.as_u8()
+        });
+        let c = plant.world_t_pelvis().rotation.coords;
+        snapshot.world_q_pelvis = [c.w, c.x, c.y, c.z];
+        snapshot.imu_valid = 1;
+        seq += 1;
+        let mut header = MessageHeader::new(seq, epoch, timing.wake_ns, rt::monotonic_ns());
+        let mut out = snapshot;
+        if every(options.faults.nan_every, k) {
+            out.q_rad[3] = f64::NAN;
+            summary.nan_sent += 1;
+        } else if every(options.faults.wrong_version_every, k) {
+            header.format_version = FORMAT_VERSION + 1;
+            summary.wrong_version_sent += 1;
+        } else if every(options.faults.backwards_every, k) {
+            // An old sequence number: must be refused, and not reset the tracker.
+            header.sequence = seq.saturating_sub(10);
+            summary.backwards_sent += 1;
+        }
+        out.header = header;
+        let _ = sensor_port.publish(&out);
+        summary.published += 1;
+    }
+    Ok(summary)
+}
