@@ -120,4 +120,3 @@ fn warm_path_allocates_nothing() {
         assert_eq!(*allocations, expected, "{path:?}");
     }
 }
-

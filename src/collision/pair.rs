@@ -6,8 +6,8 @@
 //!   `segment_box.rs`, or parry's GJK on support maps for box–box (exact for polytopes,
 //!   allocation-free);
 //! - touching or overlapping cores: the separating-axis test of `penetration.rs` gives the
-//!   exact depth and direction, and a GJK query on the cores backed off along that
-//!   direction gives the witness points (parry's EPA would allocate).
+//!   exact depth and direction, and the closest-point query above on the cores backed
+//!   off along that direction gives the witness points (parry's EPA would allocate).
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use parry3d_f64::math::{Pose, Real, Rotation};

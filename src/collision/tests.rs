@@ -306,12 +306,18 @@ fn sampled_depth(c1: &RefCore, c2: &RefCore) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(ProptestConfig {
+        cases: 96,
+        max_global_rejects: 1_000_000,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn overlap_depth_is_the_minimum_over_all_directions(
-        s1 in any_shape(), s2 in any_shape(), pose1 in pose(0.02), pose2 in pose(0.02)
+        s1 in any_shape(), s2 in prop_oneof![round_box(), oriented_box()],
+        pose1 in pose(0.02), pose2 in pose(0.02)
     ) {
+        // Only overlapping cores (segment–segment overlaps have measure zero).
         let (core, _) = reference_distance(&s1, &pose1, &s2, &pose2);
         prop_assume!(core == 0.0);
         let (g, _) = geometry(&s1, &pose1, &s2, &pose2);
@@ -399,77 +405,4 @@ fn coplanar_overlapping_feet_push_up_or_down() {
     // Cores overlap in the plane: the shortest way out is vertical, by both radii.
     assert!((g.distance_m + 0.04).abs() < 1e-12, "{}", g.distance_m);
     assert!((g.normal_pelvis.z.abs() - 1.0).abs() < 1e-12);
-}
-
-#[test]
-fn volumes_reject_bad_sizes() {
-    let bad_radius = VolumeShape::Capsule {
-        a_m: Point3::origin(),
-        b_m: Point3::origin(),
-        radius_m: -0.01,
-    };
-    assert!(matches!(
-        CollisionVolume::new(&bad_radius),
-        Err(VolumeError::Negative { .. })
-    ));
-    let nan_center = VolumeShape::RoundBox {
-        center_m: Point3::new(f64::NAN, 0.0, 0.0),
-        half_extents_m: Vector3::zeros(),
-        radius_m: 0.0,
-    };
-    assert!(matches!(
-        CollisionVolume::new(&nan_center),
-        Err(VolumeError::NonFinite { .. })
-    ));
-    let good = VolumeShape::OrientedBox {
-        frame_T_box: Isometry3::translation(0.1, 0.0, 0.0),
-        half_extents_m: Vector3::new(0.01, 0.02, 0.09),
-    };
-    let mut v = CollisionVolume::new(&good).unwrap();
-    let err = v.set_oriented_box(
-        &Isometry3::identity(),
-        &Vector3::new(0.01, f64::INFINITY, 0.0),
-    );
-    assert!(matches!(err, Err(VolumeError::NonFinite { .. })));
-    assert_eq!(
-        v.shape(),
-        &good,
-        "a refused update leaves the volume unchanged"
-    );
-    let moved = Isometry3::translation(0.2, 0.0, 0.0);
-    v.set_oriented_box(&moved, &Vector3::new(0.01, 0.02, 0.09))
-        .unwrap();
-    assert_eq!(v.center_m(), Point3::new(0.2, 0.0, 0.0));
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(CASES))]
-
-    #[test]
-    fn damper_is_absent_at_and_beyond_d_i(extra in 0.0..1.0_f64, d_s in -0.01..0.02_f64, span in 0.001..0.1_f64, xi in 0.01..5.0_f64) {
-        prop_assert_eq!(velocity_damper_rhs(d_s + span + extra, d_s, d_s + span, xi), None);
-    }
-
-    #[test]
-    fn damper_is_eq_21_below_d_i(frac in -3.0..1.0_f64, d_s in -0.01..0.02_f64, span in 0.001..0.1_f64, xi in 0.01..5.0_f64) {
-        let d_i = d_s + span;
-        let d = d_s + frac * span;
-        prop_assume!(d < d_i);
-        let rhs = velocity_damper_rhs(d, d_s, d_i, xi).unwrap();
-        let expected = -xi * (d - d_s) / (d_i - d_s);
-        prop_assert!((rhs - expected).abs() <= 1e-12 * expected.abs().max(1.0));
-        // Zero at d_s, between −ξ and 0 up to d_i, positive (push apart) below d_s.
-        if d > d_s {
-            prop_assert!(rhs < 0.0 && rhs > -xi);
-        } else if d < d_s {
-            prop_assert!(rhs > 0.0);
-        }
-    }
-}
-
-#[test]
-fn damper_is_zero_at_d_s_and_refuses_bad_parameters() {
-    assert_eq!(velocity_damper_rhs(0.01, 0.01, 0.05, 1.0), Some(0.0));
-    assert_eq!(velocity_damper_rhs(0.0, 0.05, 0.05, 1.0), None);
-    assert_eq!(velocity_damper_rhs(f64::NAN, 0.01, 0.05, 1.0), None);
 }

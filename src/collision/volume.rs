@@ -265,3 +265,49 @@ pub(super) fn to_pvector(v: &Vector3<f64>) -> PVector {
 pub(super) fn from_pvector(v: PVector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn volumes_reject_bad_sizes() {
+        let bad_radius = VolumeShape::Capsule {
+            a_m: Point3::origin(),
+            b_m: Point3::origin(),
+            radius_m: -0.01,
+        };
+        assert!(matches!(
+            CollisionVolume::new(&bad_radius),
+            Err(VolumeError::Negative { .. })
+        ));
+        let nan_center = VolumeShape::RoundBox {
+            center_m: Point3::new(f64::NAN, 0.0, 0.0),
+            half_extents_m: Vector3::zeros(),
+            radius_m: 0.0,
+        };
+        assert!(matches!(
+            CollisionVolume::new(&nan_center),
+            Err(VolumeError::NonFinite { .. })
+        ));
+        let good = VolumeShape::OrientedBox {
+            frame_T_box: Isometry3::translation(0.1, 0.0, 0.0),
+            half_extents_m: Vector3::new(0.01, 0.02, 0.09),
+        };
+        let mut v = CollisionVolume::new(&good).unwrap();
+        let err = v.set_oriented_box(
+            &Isometry3::identity(),
+            &Vector3::new(0.01, f64::INFINITY, 0.0),
+        );
+        assert!(matches!(err, Err(VolumeError::NonFinite { .. })));
+        assert_eq!(
+            v.shape(),
+            &good,
+            "a refused update leaves the volume unchanged"
+        );
+        let moved = Isometry3::translation(0.2, 0.0, 0.0);
+        v.set_oriented_box(&moved, &Vector3::new(0.01, 0.02, 0.09))
+            .unwrap();
+        assert_eq!(v.center_m(), Point3::new(0.2, 0.0, 0.0));
+    }
+}

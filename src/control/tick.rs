@@ -20,14 +20,27 @@ use crate::qp::tasks::{cartesian_reference, joint_task_target, objective_to, Twi
 use crate::qp::QpStatus;
 
 /// Runs one control tick. See the module header for the contract.
+///
+/// The libraries underneath (parry's GJK, Clarabel) carry internal assertions that
+/// our inputs are kept far from; should one ever fire, the panic is caught here and
+/// the tick ends in a flagged hold instead of taking the controller down. (Catching
+/// costs nothing unless it happens.)
 pub fn tick(
     model: &ControllerModel,
     ws: &mut TickWorkspace,
     inputs: &TickInputs<'_>,
     out: &mut TickOutput,
 ) {
-    if let Some(assembled) = assemble(model, ws, inputs, out) {
-        solve(model, ws, &assembled, out);
+    let run = std::panic::AssertUnwindSafe(|| {
+        if let Some(assembled) = assemble(model, ws, inputs, &mut *out) {
+            solve(model, ws, &assembled, &mut *out);
+        }
+    });
+    if std::panic::catch_unwind(run).is_err() {
+        let q = inputs.q_rad.filter(|q| q.iter().all(|v| v.is_finite()));
+        let faults = inputs.input_faults | FaultFlags::QP_NUMERICAL_ERROR;
+        out.report.qp = super::io::no_solve();
+        hold(ws, q, faults, out);
     }
 }
 

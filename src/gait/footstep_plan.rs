@@ -171,7 +171,12 @@ impl FootstepPlan {
 
     /// Initial foot of `leg` (world).
     pub fn initial(&self, leg: usize) -> Footstep {
-        self.initial[leg & 1]
+        let [left, right] = self.initial;
+        if leg == 0 {
+            left
+        } else {
+            right
+        }
     }
 
     /// Current (possibly shifted) step `k`.

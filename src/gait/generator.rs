@@ -6,14 +6,15 @@
 //! `new` allocates everything; `step` and `apply_landing_update` never allocate and
 //! never panic.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Isometry3, Vector2, Vector3};
 
-use super::foot_geometry::{landing_near_obstacle, rotate, FootRectangle, ObstacleBox};
+use super::foot_geometry::{landing_near_obstacle, FootRectangle, ObstacleBox};
 use super::footstep_plan::{Footstep, FootstepPlan, LandingShiftError, Phase, PlannedStep};
+use super::frames::{pelvis_state, world_T_sole, write_frames_to};
 use super::preview::{PreviewController, PreviewError, PreviewGains};
 use super::sample::{GaitSample, Support};
 use super::scenario_spec::{validate, Problem, ScenarioSpec};
-use super::swing::{swing_state, wrap_angle, FootState};
+use super::swing::{swing_state, FootState};
 use super::weights::WeightSchedule;
 use super::zmp_reference::zmp_reference_at;
 
@@ -51,15 +52,8 @@ pub struct GaitGenerator {
     armed: bool,
 }
 
-fn pose_of(f: &FootState) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(f.position_m),
-        UnitQuaternion::from_euler_angles(0.0, 0.0, f.yaw_rad),
-    )
-}
-
 fn standing_pose(f: &Footstep) -> Isometry3<f64> {
-    pose_of(&FootState::standing(f))
+    world_T_sole(&FootState::standing(f))
 }
 
 impl GaitGenerator {
@@ -148,20 +142,15 @@ impl GaitGenerator {
             _ => FootState::standing(&self.plan.latest_footstep(leg, completed)),
         });
 
-        // Pelvis: level, heading between the feet, over the CoM minus the offset.
         let (com, com_vel, com_acc) = self.preview.com();
-        let [left, right] = &feet;
-        let yaw = left.yaw_rad + 0.5 * wrap_angle(right.yaw_rad - left.yaw_rad);
-        let yaw_rate = 0.5 * (left.yaw_rate_rad_s + right.yaw_rate_rad_s);
-        let offset_world = rotate(yaw, &self.pelvis_offset_m);
-        let pelvis_xy = com - offset_world;
-        let omega = Vector3::new(0.0, 0.0, yaw_rate);
-        let pelvis_vel = Vector3::new(com_vel.x, com_vel.y, 0.0)
-            - omega.cross(&Vector3::new(offset_world.x, offset_world.y, 0.0));
-        let world_t_pelvis = Isometry3::from_parts(
-            Translation3::new(pelvis_xy.x, pelvis_xy.y, self.pelvis_height_m),
-            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        let pelvis = pelvis_state(
+            &com,
+            &com_vel,
+            &feet,
+            &self.pelvis_offset_m,
+            self.pelvis_height_m,
         );
+        write_frames_to(&pelvis, &feet, out);
 
         out.time_s = tick as f64 * dt;
         out.tick = tick;
@@ -173,31 +162,6 @@ impl GaitGenerator {
             None => Support::Double,
         };
         out.swing_progress = swing_step.map_or(0.0, |(_, e, _)| e as f64 / ss_ticks as f64);
-        out.world_T_pelvis = world_t_pelvis;
-        out.pelvis_velocity_world_m_s = pelvis_vel;
-        out.pelvis_angular_velocity_world_rad_s = omega;
-        let r_pelvis = world_t_pelvis.rotation;
-        for (leg, f) in feet.iter().enumerate() {
-            let world_t_sole = pose_of(f);
-            let w_sole = Vector3::new(0.0, 0.0, f.yaw_rate_rad_s);
-            let r = f.position_m - world_t_pelvis.translation.vector;
-            let v_rel =
-                r_pelvis.inverse_transform_vector(&(f.velocity_m_s - pelvis_vel - omega.cross(&r)));
-            let w_rel = r_pelvis.inverse_transform_vector(&(w_sole - omega));
-            if let (Some(wt), Some(ww), Some(pt), Some(pw)) = (
-                out.world_T_sole_des.get_mut(leg),
-                out.world_twist_sole_des.get_mut(leg),
-                out.pelvis_T_sole_des.get_mut(leg),
-                out.pelvis_twist_sole_des.get_mut(leg),
-            ) {
-                *wt = world_t_sole;
-                ww.fixed_rows_mut::<3>(0).copy_from(&f.velocity_m_s);
-                ww.fixed_rows_mut::<3>(3).copy_from(&w_sole);
-                *pt = world_t_pelvis.inv_mul(&world_t_sole);
-                pw.fixed_rows_mut::<3>(0).copy_from(&v_rel);
-                pw.fixed_rows_mut::<3>(3).copy_from(&w_rel);
-            }
-        }
         self.weights.write_to(
             swing_step.map(|(_, e, s)| (s.leg, e as f64 * dt, swing_s)),
             &mut out.w_e,

@@ -9,11 +9,24 @@
 //! (`GaitGenerator::step`, `apply_landing_update`) never allocate, never panic, and
 //! never read a clock or a file.
 
+// Hot path: no unwrap/expect/panic and no indexing that can go out of range.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
 pub mod foot_geometry;
 pub mod footstep_plan;
+pub mod frames;
 pub mod generator;
 pub mod preview;
 pub mod sample;
+mod scenario_load;
 pub mod scenario_spec;
 mod scenario_validate;
 pub mod support_polygon;

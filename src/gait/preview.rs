@@ -7,10 +7,7 @@
 //! `u_k = −G_i Σ e − G_x x_k − Σ_{j=1..N} G_p(j) p_ref(k + j)`. The future references
 //! live in a ring buffer sized at start-up; `advance` never allocates or panics.
 
-use nalgebra::{
-    Matrix1, Matrix3, Matrix3x2, Matrix4, RowVector2, RowVector3, RowVector4, Vector2, Vector3,
-    Vector4,
-};
+use nalgebra::{Matrix3, Matrix4, RowVector3, RowVector4, Vector2, Vector3, Vector4};
 
 /// Standard gravity (m/s²) for the cart-table model.
 pub const GRAVITY_M_S2: f64 = 9.81;
@@ -55,6 +52,25 @@ fn check(name: &'static str, value: f64) -> Result<(), PreviewError> {
     }
 }
 
+/// Augmented system of the incremental state `[e; Δx]` (Katayama et al. 1985):
+/// `Ã = [1, CA; 0, A]`, `B̃ = [CB; B]`.
+fn augmented(
+    a: &Matrix3<f64>,
+    b: &Vector3<f64>,
+    c: &RowVector3<f64>,
+) -> (Matrix4<f64>, Vector4<f64>) {
+    let ca = c * a;
+    let cb = c.dot(&b.transpose());
+    #[rustfmt::skip]
+    let at = Matrix4::new(
+        1.0, ca.x, ca.y, ca.z,
+        0.0, a.m11, a.m12, a.m13,
+        0.0, a.m21, a.m22, a.m23,
+        0.0, a.m31, a.m32, a.m33,
+    );
+    (at, Vector4::new(cb, b.x, b.y, b.z))
+}
+
 impl PreviewGains {
     /// Gains for period `dt_s`, CoM height `z_c_m`, weights `q` (ZMP error) and `r`
     /// (jerk increment), preview length `n` samples (setup code).
@@ -68,16 +84,8 @@ impl PreviewGains {
         let a = Matrix3::new(1.0, dt, 0.5 * dt * dt, 0.0, 1.0, dt, 0.0, 0.0, 1.0);
         let b = Vector3::new(dt * dt * dt / 6.0, 0.5 * dt * dt, dt);
         let c = RowVector3::new(1.0, 0.0, -z_c_m / GRAVITY_M_S2);
-        // Augmented system x~ = [e; Δx].
-        let mut at = Matrix4::zeros();
-        at[(0, 0)] = 1.0;
-        at.fixed_view_mut::<1, 3>(0, 1).copy_from(&(c * a));
-        at.fixed_view_mut::<3, 3>(1, 1).copy_from(&a);
-        let mut bt = Vector4::zeros();
-        bt[0] = (c * b)[0];
-        bt.fixed_rows_mut::<3>(1).copy_from(&b);
-        let mut qt = Matrix4::zeros();
-        qt[(0, 0)] = q;
+        let (at, bt) = augmented(&a, &b, &c);
+        let qt = Matrix4::from_diagonal(&Vector4::new(q, 0.0, 0.0, 0.0));
 
         let mut p = qt;
         let mut iterations = 0;
@@ -85,7 +93,7 @@ impl PreviewGains {
         const MAX_ITER: usize = 100_000;
         while iterations < MAX_ITER {
             let pb = p * bt;
-            let s = r + (bt.transpose() * pb)[0];
+            let s = r + bt.dot(&pb);
             let pa = p * at;
             let k = (bt.transpose() * pa) / s;
             let next = qt + at.transpose() * pa - (at.transpose() * pb) * k;
@@ -103,16 +111,16 @@ impl PreviewGains {
         if !(change.is_finite() && change < 1e-12) {
             return Err(PreviewError::NotConverged { iterations, change });
         }
-        let s = r + (bt.transpose() * p * bt)[0];
+        let s = r + bt.dot(&(p * bt));
         let k: RowVector4<f64> = (bt.transpose() * p * at) / s;
-        let g_i = k[0];
-        let g_x = RowVector3::new(k[1], k[2], k[3]);
+        let g_i = k.x;
+        let g_x = RowVector3::new(k.y, k.z, k.w);
         let ac = at - bt * k;
         let mut x = -(ac.transpose() * p * Vector4::new(1.0, 0.0, 0.0, 0.0));
         let mut g_p = Vec::with_capacity(n);
         g_p.push(-g_i);
         for _ in 1..n {
-            g_p.push((bt.transpose() * x)[0] / s);
+            g_p.push(bt.dot(&x) / s);
             x = ac.transpose() * x;
         }
         Ok(PreviewGains {
@@ -131,32 +139,23 @@ impl PreviewGains {
     /// for the weights the gains were built with.
     pub fn riccati_residual(&self, q: f64, r: f64) -> f64 {
         let (at, bt) = self.augmented();
-        let mut qt = Matrix4::zeros();
-        qt[(0, 0)] = q;
+        let qt = Matrix4::from_diagonal(&Vector4::new(q, 0.0, 0.0, 0.0));
         let p = self.p;
-        let s = Matrix1::new(r) + bt.transpose() * p * bt;
-        let rhs = qt + at.transpose() * p * at
-            - at.transpose() * p * bt * (bt.transpose() * p * at) / s[0];
+        let s = r + bt.dot(&(p * bt));
+        let rhs =
+            qt + at.transpose() * p * at - at.transpose() * p * bt * (bt.transpose() * p * at) / s;
         (p - rhs).norm() / p.norm()
     }
 
     /// The augmented pair (Ã, B̃).
     pub fn augmented(&self) -> (Matrix4<f64>, Vector4<f64>) {
-        let mut at = Matrix4::zeros();
-        at[(0, 0)] = 1.0;
-        at.fixed_view_mut::<1, 3>(0, 1)
-            .copy_from(&(self.c * self.a));
-        at.fixed_view_mut::<3, 3>(1, 1).copy_from(&self.a);
-        let mut bt = Vector4::zeros();
-        bt[0] = (self.c * self.b)[0];
-        bt.fixed_rows_mut::<3>(1).copy_from(&self.b);
-        (at, bt)
+        augmented(&self.a, &self.b, &self.c)
     }
 
     /// Closed-loop matrix Ã − B̃ [G_i G_x].
     pub fn closed_loop(&self) -> Matrix4<f64> {
         let (at, bt) = self.augmented();
-        let k = RowVector4::new(self.g_i, self.g_x[0], self.g_x[1], self.g_x[2]);
+        let k = RowVector4::new(self.g_i, self.g_x.x, self.g_x.y, self.g_x.z);
         at - bt * k
     }
 }
@@ -166,8 +165,8 @@ impl PreviewGains {
 #[derive(Clone, Debug)]
 pub struct PreviewController {
     gains: PreviewGains,
-    /// Columns x, y; rows c, ċ, c̈ (m, m/s, m/s²).
-    state: Matrix3x2<f64>,
+    /// Cart state `[c, ċ, c̈]` of the x and y axes (m, m/s, m/s²).
+    state: [Vector3<f64>; 2],
     error_sum_m: Vector2<f64>,
     current_ref_m: Vector2<f64>,
     /// p_ref(k + j) for j = 1..N at `(head + j − 1) mod N`.
@@ -180,11 +179,13 @@ impl PreviewController {
     /// (setup code; sizes the ring).
     pub fn new(gains: PreviewGains, com_xy_m: Vector2<f64>) -> Self {
         let n = gains.g_p.len();
-        let mut state = Matrix3x2::zeros();
-        state.set_row(0, &RowVector2::new(com_xy_m.x, com_xy_m.y));
+        let state = [
+            Vector3::new(com_xy_m.x, 0.0, 0.0),
+            Vector3::new(com_xy_m.y, 0.0, 0.0),
+        ];
         // The truncated preview leaves G_x[0] + Σ G_p ≠ 0; start the integral where
         // the jerk at rest on a constant reference at `com_xy_m` is exactly zero.
-        let tail = gains.g_x[0] + gains.g_p.iter().sum::<f64>();
+        let tail = gains.g_x.x + gains.g_p.iter().sum::<f64>();
         PreviewController {
             error_sum_m: if gains.g_i != 0.0 {
                 -com_xy_m * (tail / gains.g_i)
@@ -211,18 +212,21 @@ impl PreviewController {
 
     /// CoM position, velocity, acceleration (world xy).
     pub fn com(&self) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
-        let s = &self.state;
+        let [x, y] = &self.state;
         (
-            Vector2::new(s[(0, 0)], s[(0, 1)]),
-            Vector2::new(s[(1, 0)], s[(1, 1)]),
-            Vector2::new(s[(2, 0)], s[(2, 1)]),
+            Vector2::new(x.x, y.x),
+            Vector2::new(x.y, y.y),
+            Vector2::new(x.z, y.z),
         )
     }
 
     /// ZMP of the current cart state, `c − z_c c̈ / g` (world xy, m).
     pub fn zmp_m(&self) -> Vector2<f64> {
-        let p = self.gains.c * self.state;
-        Vector2::new(p[0], p[1])
+        let [x, y] = &self.state;
+        Vector2::new(
+            self.gains.c.dot(&x.transpose()),
+            self.gains.c.dot(&y.transpose()),
+        )
     }
 
     /// ZMP reference at the current tick (m).
@@ -253,9 +257,11 @@ impl PreviewController {
         for (gp, r) in g.g_p.iter().zip(front.iter().chain(tail.iter())) {
             preview += r * *gp;
         }
-        let fb = g.g_x * self.state;
-        let u = -g.g_i * self.error_sum_m - Vector2::new(fb[0], fb[1]) - preview;
-        self.state = g.a * self.state + g.b * RowVector2::new(u.x, u.y);
+        let u = -g.g_i * self.error_sum_m - preview;
+        for (s, u) in self.state.iter_mut().zip([u.x, u.y]) {
+            let jerk = u - g.g_x.dot(&s.transpose());
+            *s = g.a * *s + g.b * jerk;
+        }
         if let Some(slot) = self.ring.get_mut(self.head) {
             self.current_ref_m = *slot;
             *slot = *far_ref_m;

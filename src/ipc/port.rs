@@ -23,6 +23,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::{ipc, ZeroCopySend};
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::service::port_factory::PortFactory as _;
 
 use super::channel::ChannelSpec;
@@ -73,6 +74,11 @@ impl<T: IpcPayload> LatestPublisher<T> {
     }
 
     /// Samples published successfully so far.
+    pub fn update_connections(&self) -> bool {
+        self.publisher.update_connections().is_ok()
+    }
+
+    /// Samples sent so far.
     pub fn published(&self) -> u64 {
         self.published
     }
@@ -160,6 +166,12 @@ impl<T: IpcPayload> LatestSubscriber<T> {
             Ok(None) => Ok(false),
             Err(e) => Err(PortFault::Receive(e)),
         }
+    }
+
+    /// Connects to every publisher present now (maps their shared memory: this
+    /// allocates, so call it before the loop). False if a connection failed.
+    pub fn update_connections(&self) -> bool {
+        self.subscriber.update_connections().is_ok()
     }
 
     /// Samples taken out of the queue so far.

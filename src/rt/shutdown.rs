@@ -69,3 +69,12 @@ pub fn request_shutdown() {
 
 // Tested in tests/ipc_processes.rs (SIGTERM to a probe process): raising a
 // real signal here would leave the flag up for every other test in the lib.
+
+/// Asks process `pid` to shut down (SIGTERM); false if it could not be signalled.
+pub fn send_terminate(pid: u32) -> bool {
+    let Ok(pid) = libc::pid_t::try_from(pid) else {
+        return false;
+    };
+    // SAFETY: kill(2) has no memory-safety preconditions.
+    unsafe { libc::kill(pid, libc::SIGTERM) == 0 }
+}

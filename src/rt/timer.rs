@@ -127,32 +127,39 @@ mod tests {
 
     const PERIOD_NS: u64 = 2_000_000;
 
+    /// On simulated clock readings (no sleeping, so the machine's load cannot
+    /// make it flaky): a stall of 3.5 periods is counted and re-anchored.
     #[test]
     fn reanchors_after_a_stall_without_burst() {
-        let start = monotonic_ns();
-        let mut timer = PeriodicTimer::new(PERIOD_NS, start + PERIOD_NS);
-        let first = timer.wait_next();
+        let start = 10 * PERIOD_NS;
+        let mut timer = PeriodicTimer::new(PERIOD_NS, start);
+        let first = timer.release_at(start + 1_000);
         assert_eq!(first.tick, 0);
-        assert!(first.wake_ns >= first.deadline_ns);
+        assert!(!first.reanchored);
 
-        // Simulated stall: the "tick" takes three and a half periods.
-        std::thread::sleep(std::time::Duration::from_nanos(
-            3 * PERIOD_NS + PERIOD_NS / 2,
-        ));
-
-        let late = timer.wait_next();
+        // The tick takes three and a half periods: the next wake is that late.
+        let wake = start + PERIOD_NS + 3 * PERIOD_NS + PERIOD_NS / 2;
+        let late = timer.release_at(wake);
         assert_eq!(late.tick, 1);
         assert!(late.reanchored, "{late:?}");
-        assert!(late.missed_cycles >= 2, "{late:?}");
-        assert_eq!(timer.missed_cycles_total(), late.missed_cycles);
-        // The next deadline lies a full period after the late wake-up, i.e.
-        // in the future: no burst of catch-up ticks.
-        assert_eq!(timer.next_deadline_ns(), late.wake_ns + PERIOD_NS);
-        assert!(timer.next_deadline_ns() > monotonic_ns());
+        assert_eq!(late.missed_cycles, 3, "{late:?}");
+        assert_eq!(timer.missed_cycles_total(), 3);
+        // The next deadline lies a full period after the late wake-up: no burst
+        // of catch-up ticks.
+        assert_eq!(timer.next_deadline_ns(), wake + PERIOD_NS);
+        let next = timer.release_at(wake + PERIOD_NS + 500);
+        assert_eq!(next.deadline_ns, wake + PERIOD_NS);
+        assert!(!next.reanchored);
+    }
 
-        let next = timer.wait_next();
-        assert_eq!(next.deadline_ns, late.wake_ns + PERIOD_NS);
-        assert!(next.wake_ns >= next.deadline_ns);
+    /// The real sleep wakes at or after its absolute deadline.
+    #[test]
+    fn wait_next_never_wakes_early() {
+        let mut timer = PeriodicTimer::new(PERIOD_NS, monotonic_ns() + PERIOD_NS);
+        for _ in 0..5 {
+            let t = timer.wait_next();
+            assert!(t.wake_ns >= t.deadline_ns, "{t:?}");
+        }
     }
 
     #[test]

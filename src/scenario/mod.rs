@@ -13,4 +13,4 @@ pub use bridge::{gait_input_from_sample, obstacle_set_from, support_leg, Landing
 pub use metrics::{Landing, Metrics, PairMinimum};
 pub use output::{csv_text, file_stem, write_csv, write_outputs};
 pub use record::TickRecord;
-pub use runner::{run_scenario, RunOptions, ScenarioRun};
+pub use runner::{run_scenario, RecordedInputs, RunOptions, ScenarioRun};

@@ -18,6 +18,8 @@ pub struct RunOptions {
     /// Collision rows on (the product) or off (to show what they prevent).
     pub avoidance: bool,
     pub tracking: Tracking,
+    /// Keep every tick's inputs (measured q and gait input) for replay in benches.
+    pub record_inputs: bool,
 }
 
 impl Default for RunOptions {
@@ -25,8 +27,16 @@ impl Default for RunOptions {
         Self {
             avoidance: true,
             tracking: Tracking::Perfect,
+            record_inputs: false,
         }
     }
+}
+
+/// One tick's inputs, for replaying a run (benchmarks).
+#[derive(Clone, Copy, Debug)]
+pub struct RecordedInputs {
+    pub q_rad: crate::model::JointVector,
+    pub gait: crate::control::GaitInput,
 }
 
 /// A finished run: its records, footsteps and metrics.
@@ -46,8 +56,10 @@ pub struct ScenarioRun {
     pub obstacles: Vec<crate::gait::ObstacleBox>,
     pub landings: Vec<Landing>,
     pub metrics: Metrics,
-    /// Joint vector at the start (the stance).
+    /// The controller's security distance (m).
     pub d_s_m: f64,
+    /// Every tick's inputs, when [`RunOptions::record_inputs`] asked for them.
+    pub inputs: Vec<RecordedInputs>,
 }
 
 /// Runs `spec` with `controller` to the end of its plan.
@@ -86,6 +98,7 @@ pub fn run_scenario(
     let mut landings = Vec::new();
     let mut landing = LandingFollower::default();
     let mut last_support = Support::Double;
+    let mut recorded = Vec::new();
     while !gait.finished() {
         gait.step(&mut sample);
         let input = gait_input_from_sample(&sample);
@@ -96,6 +109,9 @@ pub fn run_scenario(
             obstacles: &obstacles,
             input_faults: Default::default(),
         };
+        if options.record_inputs {
+            recorded.push(RecordedInputs { q_rad: q, gait: input });
+        }
         let started = Instant::now();
         tick(model, &mut ws, &inputs, &mut out);
         let tick_ns = u64::try_from(started.elapsed().as_nanos()).unwrap_or(u64::MAX);
@@ -156,6 +172,7 @@ pub fn run_scenario(
         landings,
         metrics: Metrics::default(),
         d_s_m: model.damper.d_s_m,
+        inputs: recorded,
     };
     run.metrics = compute_metrics(&run, spec);
     Ok(run)

@@ -37,6 +37,9 @@ pub struct ControlOptions {
     pub max_ticks: Option<u64>,
     /// Tick period (ns); the config's period unless overridden.
     pub period_ns: u64,
+    /// Before the first tick, wait this long (s) for the sensor and gait publishers
+    /// so their shared memory is mapped outside the loop (0: don't wait).
+    pub connect_timeout_s: f64,
     pub rt: RtConfig,
 }
 
@@ -55,6 +58,8 @@ pub struct ControlSummary {
     pub allocation_counting: bool,
     pub allocations_other_ticks: u64,
     pub allocations_clarabel_ticks: u64,
+    /// The first ticks that allocated: (tick, allocations, reached Clarabel).
+    pub allocating_ticks: Vec<(u64, u64, bool)>,
     pub sensor_rejects: RejectSummary,
     pub gait_rejects: RejectSummary,
     pub obstacle_rejects: RejectSummary,
@@ -85,6 +90,9 @@ impl From<&crate::msg::RejectCounters> for RejectSummary {
         }
     }
 }
+
+/// How many allocating ticks the summary lists.
+const ALLOCATING_TICKS_KEPT: usize = 32;
 
 /// Numbered publisher: stamps each sample's header.
 struct Stamped<T: ipc::IpcPayload> {
@@ -178,6 +186,7 @@ impl ControlService {
             epoch: fresh_publisher_epoch(),
             summary: ControlSummary {
                 min_distance_m: f64::INFINITY,
+                allocating_ticks: Vec::with_capacity(ALLOCATING_TICKS_KEPT),
                 ..Default::default()
             },
             period_ns: options.period_ns,
@@ -187,8 +196,42 @@ impl ControlService {
         })
     }
 
+    /// Connects every port to the peers present, waiting up to `timeout_s` for a
+    /// first sensor and gait sample: mapping a peer's shared memory allocates, and
+    /// must happen before the loop. Returns whether both inputs were seen.
+    pub fn connect(&mut self, timeout_s: f64, stop: &AtomicBool) -> bool {
+        let deadline = rt::monotonic_ns() + secs_to_ns(timeout_s);
+        loop {
+            for ok in [
+                self.sensors.update_connections(),
+                self.gait.update_connections(),
+                self.obstacles.update_connections(),
+                self.targets_port.port.update_connections(),
+                self.landing_port.port.update_connections(),
+                self.telemetry_port.port.update_connections(),
+            ] {
+                let _ = ok;
+            }
+            let now = rt::monotonic_ns();
+            let ranges = &self.ranges;
+            let s = self.sensors.poll(now, |m| m.validate(ranges));
+            let g = self.gait.poll(now, |m| m.validate());
+            let _ = self.obstacles.poll(now, |m| m.validate());
+            if (s.fresh && g.fresh) || now >= deadline || stop.load(Ordering::Relaxed) {
+                return s.fresh && g.fresh;
+            }
+            rt::sleep_until_ns(now + 1_000_000);
+        }
+    }
+
     /// Runs until `stop` is set or `max_ticks` have run. Enters RT mode first.
     pub fn run(&mut self, options: &ControlOptions, stop: &AtomicBool) -> ControlSummary {
+        if options.connect_timeout_s > 0.0 && !self.connect(options.connect_timeout_s, stop) {
+            eprintln!(
+                "sidestep control: warning: no sensor or gait sample within {} s; starting anyway (peers connecting later cost one allocation burst each)",
+                options.connect_timeout_s
+            );
+        }
         let report = rt::enter_rt(&options.rt);
         self.summary.rt_warnings = report.warnings.iter().map(|w| w.to_string()).collect();
         for w in &self.summary.rt_warnings {
@@ -207,6 +250,11 @@ impl ControlService {
             self.last_deadline_missed = record.deadline_missed;
             self.publish_telemetry(&timing, &record, end_ns);
             let allocated = allocations().saturating_sub(allocations_before);
+            let kept = &mut self.summary.allocating_ticks;
+            // Capacity reserved at start-up: pushing never reallocates.
+            if allocated > 0 && kept.len() < ALLOCATING_TICKS_KEPT {
+                kept.push((timing.tick, allocated, reached_clarabel));
+            }
             if reached_clarabel {
                 self.summary.allocations_clarabel_ticks += allocated;
             } else {
@@ -320,7 +368,7 @@ impl ControlService {
         t.tick = timing.tick;
         t.wake_latency_ns = timing.wake_latency_ns;
         t.compute_ns = end_ns.saturating_sub(timing.wake_ns);
-        t.end_to_deadline_ns = record.end_minus_deadline_ns;
+        t.end_to_deadline_ns = record.end_minus_deadline_ns.saturating_neg();
         t.deadline_misses += u64::from(record.deadline_missed);
         t.missed_cycles += record.missed_cycles;
         t.fault_flags = report.faults.0;
@@ -329,7 +377,7 @@ impl ControlService {
         t.solver_status = wire_solver_status(report.qp.status, report.qp.path != SolvePath::Failed || report.qp.iterations > 0);
         t.solver_iterations = u16::try_from(report.qp.iterations).unwrap_or(u16::MAX);
         t.obstacle_count = u32::try_from(self.obstacle_set.len()).unwrap_or(0);
-        t.min_distance_m = if report.min_distance_m.is_finite() { report.min_distance_m } else { -1.0 };
+        t.min_distance_m = report.min_distance_m;
         let mut active = 0u64;
         for (i, slot) in t.pair_distance_m.iter_mut().enumerate() {
             let present = report.row_present.get(i).copied().unwrap_or(false);

@@ -74,6 +74,11 @@ impl<T: IpcPayload + WireMessage> InputChannel<T> {
         result
     }
 
+    /// Connects to the publishers present now (allocates: call before the loop).
+    pub fn update_connections(&self) -> bool {
+        self.subscriber.update_connections()
+    }
+
     /// The kept sample (meaningful after a fresh poll).
     pub fn sample(&self) -> &T {
         &self.last

@@ -5,6 +5,7 @@
 pub mod alloc_counter;
 pub mod control;
 pub mod convert;
+pub mod demo;
 pub mod fake_hw;
 pub mod gait_node;
 pub mod input;

@@ -6,6 +6,14 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod inspect;
+mod scenario_cmd;
+mod service_cmd;
+
+/// Counts every heap allocation, so the control loop can prove (and publish)
+/// that it makes none.
+#[global_allocator]
+static ALLOCATOR: sidestep::service::alloc_counter::CountingAllocator =
+    sidestep::service::alloc_counter::CountingAllocator;
 
 /// Reactive leg-collision avoidance for COMAN: one QP every 5 ms over iceoryx2.
 #[derive(Parser)]
@@ -15,8 +23,115 @@ struct Cli {
     command: Command,
 }
 
+const DEFAULT_PREFIX: &str = sidestep::ipc::DEFAULT_PREFIX;
+
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scenario end to end over real shared memory: starts monitor, fake-hw,
+    /// control and gait as child processes, stops them cleanly, prints the latency summary.
+    Demo {
+        /// Scenario name (config/scenarios/) or file.
+        #[arg(long, default_value = "cross_legged")]
+        scenario: String,
+        /// Output directory (histograms, summaries, plots).
+        #[arg(long, default_value = "out/demo")]
+        out: PathBuf,
+        /// iceoryx2 service-name prefix (default: unique per run).
+        #[arg(long)]
+        prefix: Option<String>,
+        /// Controller config (default: config/coman.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+    /// The real-time controller service.
+    Control {
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[arg(long, default_value = DEFAULT_PREFIX)]
+        prefix: String,
+        /// Core to pin to (overrides service.cpu_core; -1: unpinned).
+        #[arg(long, allow_hyphen_values = true)]
+        core: Option<i64>,
+        /// SCHED_FIFO priority (overrides service.fifo_priority; 0: default scheduler).
+        #[arg(long)]
+        priority: Option<i32>,
+        /// Stop after this many ticks (default: run until SIGINT/SIGTERM).
+        #[arg(long)]
+        ticks: Option<u64>,
+        /// Tick period in ms (default: robot.period_s).
+        #[arg(long)]
+        period_ms: Option<f64>,
+        /// Write the exit summary as JSON here.
+        #[arg(long)]
+        summary: Option<PathBuf>,
+        /// Wait up to this long (s) for the sensor and gait publishers before the
+        /// first tick, so connecting to them happens outside the loop.
+        #[arg(long, default_value_t = 10.0)]
+        connect_timeout_s: f64,
+    },
+    /// Publish a scenario's gait reference and obstacles in real time; apply landing updates.
+    Gait {
+        #[arg(long)]
+        scenario: String,
+        #[arg(long, default_value = DEFAULT_PREFIX)]
+        prefix: String,
+        /// Keep publishing the final reference this long after the plan ends (s).
+        #[arg(long, default_value_t = 0.5)]
+        linger_s: f64,
+    },
+    /// The kinematic plant as a HAL stand-in (and fault injector).
+    FakeHw {
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[arg(long, default_value = DEFAULT_PREFIX)]
+        prefix: String,
+        /// First-order lag of the joints (ms); default perfect tracking.
+        #[arg(long)]
+        lag_ms: Option<f64>,
+        /// Stop after this many snapshots.
+        #[arg(long)]
+        samples: Option<u64>,
+        /// Every Nth snapshot carries a NaN joint angle.
+        #[arg(long, default_value_t = 0)]
+        nan_every: u64,
+        /// Every Nth snapshot carries a wrong format version.
+        #[arg(long, default_value_t = 0)]
+        wrong_version_every: u64,
+        /// Every Nth snapshot carries an old sequence number.
+        #[arg(long, default_value_t = 0)]
+        backwards_every: u64,
+    },
+    /// Read telemetry; write .hgrm dumps, a JSON summary and a latency plot.
+    Monitor {
+        #[arg(long, default_value = DEFAULT_PREFIX)]
+        prefix: String,
+        #[arg(long, default_value = "out/monitor")]
+        out: PathBuf,
+        /// Rewrite the dumps this often (s).
+        #[arg(long, default_value_t = 2.0)]
+        dump_every_s: f64,
+    },
+    /// Run the paper's experiments in-process (deterministic, faster than real time).
+    Scenario {
+        /// Scenario name (config/scenarios/) or file.
+        scenario: Option<String>,
+        /// All four, each with and without avoidance.
+        #[arg(long)]
+        all: bool,
+        /// Switch the collision rows (and eq 31) off.
+        #[arg(long)]
+        no_avoidance: bool,
+        #[arg(long, default_value = "out/scenarios")]
+        out: PathBuf,
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// First-order joint lag of the plant (ms); default perfect tracking.
+        #[arg(long)]
+        lag_ms: Option<f64>,
+        /// Skip the figures (CSV and JSON only).
+        #[arg(long)]
+        no_figures: bool,
+    },
     /// Validate a controller config and print the model summary, or every problem found.
     CheckConfig {
         /// Config file (default: the shipped config/coman.toml).
@@ -31,17 +146,63 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
-        /// Controller config (default: config/coman.toml).
         #[arg(long)]
         config: Option<PathBuf>,
+    },
+    /// Print the wire layout of every message (sizes, offsets, types) as JSON.
+    Layout {
+        /// Accepted for clarity; the output is always JSON.
+        #[arg(long)]
+        json: bool,
     },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Demo { scenario, out, prefix, config } => service_cmd::demo(scenario, out, prefix, config),
+        Command::Control { config, prefix, core, priority, ticks, period_ms, summary, connect_timeout_s } => {
+            service_cmd::control(service_cmd::ControlArgs {
+                config,
+                prefix,
+                core,
+                priority,
+                ticks,
+                period_ms,
+                summary,
+                connect_timeout_s,
+            })
+        }
+        Command::Gait { scenario, prefix, linger_s } => service_cmd::gait(&scenario, &prefix, linger_s),
+        Command::FakeHw { config, prefix, lag_ms, samples, nan_every, wrong_version_every, backwards_every } => {
+            service_cmd::fake_hw(service_cmd::FakeHwArgs {
+                config,
+                prefix,
+                lag_ms,
+                samples,
+                nan_every,
+                wrong_version_every,
+                backwards_every,
+            })
+        }
+        Command::Monitor { prefix, out, dump_every_s } => service_cmd::monitor(&prefix, &out, dump_every_s),
+        Command::Scenario { scenario, all, no_avoidance, out, config, lag_ms, no_figures } => {
+            scenario_cmd::run(scenario_cmd::ScenarioArgs {
+                scenario,
+                all,
+                no_avoidance,
+                out,
+                config,
+                lag_ms,
+                figures: !no_figures,
+            })
+        }
         Command::CheckConfig { file } => inspect::check_config(file),
         Command::Kinematics { q, json, config } => inspect::kinematics(config, &q, json),
+        Command::Layout { json: _ } => {
+            println!("{}", sidestep::msg::layout::layout_json());
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

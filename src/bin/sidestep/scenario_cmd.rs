@@ -76,7 +76,7 @@ fn run_one(
     args: &ScenarioArgs,
 ) -> Result<ScenarioRun, String> {
     let mut model = ControllerModel::from_config(loaded).map_err(|e| e.to_string())?;
-    let run = run_scenario(spec, &mut model, RunOptions { avoidance, tracking })?;
+    let run = run_scenario(spec, &mut model, RunOptions { avoidance, tracking, record_inputs: false })?;
     let mut files = write_outputs(&run, &args.out).map_err(|e| e.to_string())?;
     if args.figures {
         files.extend(

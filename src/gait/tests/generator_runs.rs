@@ -4,7 +4,8 @@
 use nalgebra::Vector2;
 
 use super::{run, spec, SCENARIOS};
-use crate::gait::{zmp_margin_m, FootRectangle, GaitGenerator, GaitSample, Support};
+use crate::gait::foot_geometry::rectangle_distance_m;
+use crate::gait::{zmp_margin_m, FootRectangle, Footstep, GaitGenerator, GaitSample, Support};
 
 /// Smallest ZMP margin (m) inside the paper's 0.14 × 0.09 m feet over a run, and when.
 fn min_margin(samples: &[GaitSample]) -> (f64, f64) {
@@ -24,8 +25,9 @@ fn zmp_of_the_generated_com_stays_inside_the_support_polygon() {
             margin * 1e3,
             samples.len()
         );
+        // DESIGN.md: an independent implementation keeps it >= 35 mm.
         assert!(
-            margin > 0.0,
+            margin >= 0.035,
             "{name}: ZMP leaves the support polygon at t = {at} s ({margin} m)"
         );
     }
@@ -303,5 +305,53 @@ fn same_scenario_gives_bitwise_the_same_samples() {
                 x.time_s
             );
         }
+    }
+}
+
+/// Ticks at which the reference swing sole's volume (0.14 x 0.09 x 0.04 m) meets the
+/// support sole's, or an obstacle box.
+fn reference_collisions(name: &str) -> (usize, usize) {
+    let rect = FootRectangle::PAPER;
+    let g = GaitGenerator::new(&spec(name)).expect("generator");
+    let (mut feet, mut obstacle) = (0, 0);
+    for s in run(&spec(name)) {
+        let Some(leg) = s.swing_leg else { continue };
+        let sole = |l: usize| {
+            let t = s.world_T_sole_des[l];
+            (
+                t.translation.z,
+                rect.corners_world(&Footstep {
+                    position_m: t.translation.vector.xy(),
+                    yaw_rad: 0.0,
+                }),
+            )
+        };
+        let (z, swing) = sole(leg);
+        let (_, support) = sole(1 - leg);
+        if z < rect.height_m && rectangle_distance_m(&swing, &support) == 0.0 {
+            feet += 1;
+        }
+        for o in g.obstacles() {
+            if z < o.z_range_m().1 && rectangle_distance_m(&swing, &o.footprint_world()) == 0.0 {
+                obstacle += 1;
+            }
+        }
+    }
+    (feet, obstacle)
+}
+
+#[test]
+fn the_reference_trajectories_collide_as_the_paper_says() {
+    // Cross-legged: the conventional swing runs into the support foot.
+    let (feet, _) = reference_collisions("cross_legged");
+    assert!(feet > 0, "cross_legged reference should collide");
+    // The obstacle and the bar are in the reference swing's way.
+    for name in ["obstacle_avoidance", "overstepping", "landing_modification"] {
+        let (feet, obstacle) = reference_collisions(name);
+        eprintln!("{name}: reference swing meets the obstacle on {obstacle} ticks, the support foot on {feet}");
+        assert!(
+            obstacle > 0 && feet == 0,
+            "{name}: obstacle {obstacle}, feet {feet}"
+        );
     }
 }

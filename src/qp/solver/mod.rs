@@ -44,6 +44,12 @@ pub const ALMOST_SOLVED_MAX_VIOLATION: f64 = 1e-6;
 pub const ALMOST_SOLVED_MAX_STATIONARITY_REL: f64 = 1e-6;
 
 /// The QP solver: Clarabel plus the warm-start state, sized once in `new`.
+///
+/// Multiplier convention: `P x + g − Cᵀλ − μ_lb + μ_ub = 0` with λ, μ_lb, μ_ub ≥ 0.
+/// The warm path starts from the last accepted active set (empty before the
+/// first solve) and is certified every time; Clarabel's duals (z > s) give the
+/// active set after a Clarabel solve. A failed solve keeps the last accepted
+/// set and multipliers.
 pub struct QpSolver {
     clarabel: ClarabelBackend,
     settings: SolverSettings,
@@ -58,6 +64,18 @@ impl QpSolver {
     /// Sets up Clarabel for `n_rows` inequality rows and sizes every buffer.
     /// Setup code: allocates; refuses invalid settings.
     pub fn new(n_rows: usize, settings: &SolverSettings) -> Result<Self, QpSetupError> {
+        for (key, value) in [
+            ("warm_tol_stationarity", settings.warm_tol_stationarity),
+            ("warm_tol_feasibility", settings.warm_tol_feasibility),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(QpSetupError::InvalidSetting {
+                    key,
+                    value,
+                    reason: "must be finite and ≥ 0",
+                });
+            }
+        }
         Ok(Self {
             clarabel: ClarabelBackend::new(n_rows, settings)?,
             settings: settings.clone(),

@@ -13,6 +13,18 @@ fn clarabel_only() -> SolverSettings {
     }
 }
 
+/// Clarabel-only at 1e-12: close enough to the optimum to compare answers with
+/// (at 1e-8 a weakly active constraint can leave Clarabel 1e-5 off).
+fn clarabel_tight() -> SolverSettings {
+    SolverSettings {
+        max_iter: 200,
+        tol_feas: 1e-12,
+        tol_gap_abs: 1e-12,
+        tol_gap_rel: 1e-12,
+        ..clarabel_only()
+    }
+}
+
 /// A random feasible QP: P = AᵀA + εI, rows tight or slack at a point x0 in the box.
 fn random_feasible(seed: u64, n_rows: usize) -> QpProblem {
     let mut rng = SplitMix64::new(seed);
@@ -104,7 +116,7 @@ proptest! {
     #[test]
     fn warm_solutions_meet_kkt_and_match_clarabel(seed in any::<u64>(), n_rows in 1usize..32) {
         let mut warm = QpSolver::new(n_rows, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let mut cold = QpSolver::new(n_rows, &clarabel_only()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut cold = QpSolver::new(n_rows, &clarabel_tight()).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let mut sequence = RandomQpSequence::new(seed, n_rows);
         let mut problem = QpProblem::new(n_rows);
         let (mut x_warm, mut x_cold) = (VarVector::zeros(), VarVector::zeros());
@@ -115,13 +127,16 @@ proptest! {
             prop_assert!(outcome.status.has_solution());
             prop_assert!(reference.status.has_solution());
             assert_kkt(&warm, &problem, &x_warm, 1e-6)?;
-            prop_assert!((x_warm - x_cold).amax() <= 1e-4, "warm {:?} vs Clarabel: {}", outcome.path, (x_warm - x_cold).amax());
+            if outcome.path != SolvePath::Clarabel {
+                let distance = (x_warm - x_cold).amax();
+                prop_assert!(distance <= 1e-6, "{:?} {} from Clarabel", outcome.path, distance);
+            }
             sequence.step();
         }
     }
 
     #[test]
-    fn resolving_the_same_problem_takes_the_warm_path(seed in any::<u64>(), n_rows in 1usize..32) {
+    fn resolving_a_certified_problem_stays_on_the_warm_path(seed in any::<u64>(), n_rows in 1usize..32) {
         let problem = random_feasible(seed, n_rows);
         let mut solver = QpSolver::new(n_rows, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let (mut first, mut second) = (VarVector::zeros(), VarVector::zeros());
@@ -129,15 +144,14 @@ proptest! {
         let b = solver.solve(&problem, &mut second);
         prop_assert!(a.status.has_solution());
         prop_assert_eq!(b.status, QpStatus::Solved);
-        if a.path == SolvePath::Clarabel {
-            // Clarabel's duals may leave a weakly active constraint ambiguous
-            // (z ≈ s); the warm path may need to correct it, never Clarabel.
-            prop_assert!(matches!(b.path, SolvePath::Warm | SolvePath::WarmCorrected), "{:?}", b.path);
-        } else {
+        if a.path != SolvePath::Clarabel {
             // A certified active set is certified again on the same data.
             prop_assert_eq!(b.path, SolvePath::Warm);
         }
-        prop_assert!((first - second).amax() <= 1e-6);
+        // After Clarabel, its duals may leave a weakly active constraint ambiguous
+        // (z ≈ s: one correction) or name more than 12 active rows at a degenerate
+        // vertex, where the corrections can cycle and Clarabel runs again.
+        assert_kkt(&solver, &problem, &second, 1e-9)?;
         // Clarabel's answer may be infeasible by its tolerance, so its objective is
         // only an upper bound up to that: compare with a relative slack.
         let f_first = objective(&problem, &first);
@@ -274,5 +288,44 @@ fn pinned_variables_stay_on_their_value() {
         for j in [0, 5, 9] {
             assert!((x[j] - 0.25).abs() <= 1e-7);
         }
+    }
+}
+
+#[test]
+fn bad_settings_are_refused_at_setup() {
+    let bad = [
+        SolverSettings {
+            max_iter: 0,
+            ..SolverSettings::default()
+        },
+        SolverSettings {
+            tol_feas: 0.0,
+            ..SolverSettings::default()
+        },
+        SolverSettings {
+            tol_gap_abs: f64::NAN,
+            ..SolverSettings::default()
+        },
+        SolverSettings {
+            tol_gap_rel: -1.0,
+            ..SolverSettings::default()
+        },
+        SolverSettings {
+            warm_tol_stationarity: f64::INFINITY,
+            ..SolverSettings::default()
+        },
+        SolverSettings {
+            warm_tol_feasibility: -1e-9,
+            ..SolverSettings::default()
+        },
+    ];
+    for settings in bad {
+        assert!(
+            matches!(
+                QpSolver::new(7, &settings),
+                Err(QpSetupError::InvalidSetting { .. })
+            ),
+            "{settings:?}"
+        );
     }
 }

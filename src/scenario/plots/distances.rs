@@ -5,7 +5,9 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::render::{clip_runs, font, time_chart, title_strip, FigResult, Figure};
+use super::clip::clip_runs;
+use super::render::{FigResult, Figure};
+use super::style::{font, time_chart, title_strip};
 use crate::scenario::ScenarioRun;
 
 const SIZE_PX: (u32, u32) = (1500, 700);
@@ -28,12 +30,15 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(60, 60, 60),
 ];
 
+/// (time s, distance mm) samples; `None` where the row was not present.
+type Series = Vec<(f64, Option<f64>)>;
+
 /// The distances figure of a run.
 pub(crate) struct Distances<'a> {
     run: &'a ScenarioRun,
     d_i_m: f64,
     /// (name, [(time s, distance mm)]) per pair, then per obstacle.
-    series: Vec<(String, Vec<(f64, Option<f64>)>)>,
+    series: Vec<(String, Series)>,
 }
 
 impl<'a> Distances<'a> {
@@ -41,20 +46,29 @@ impl<'a> Distances<'a> {
     /// influence distance (m).
     pub(crate) fn new(run: &'a ScenarioRun, d_i_m: f64) -> Self {
         let mm = |d: Option<f64>| d.map(|d| d * 1e3);
-        let mut series: Vec<(String, Vec<(f64, Option<f64>)>)> = Vec::new();
+        let mut series: Vec<(String, Series)> = Vec::new();
         for (i, name) in run.row_names.iter().enumerate() {
             if run.row_obstacle.get(i).copied().flatten().is_none() {
-                let s = run.records.iter().map(|r| (r.time_s, mm(r.row_distance_m.get(i).copied().flatten()))).collect();
+                let s = run
+                    .records
+                    .iter()
+                    .map(|r| (r.time_s, mm(r.row_distance_m.get(i).copied().flatten())))
+                    .collect();
                 series.push((name.clone(), s));
             }
         }
         for (k, o) in run.obstacles.iter().enumerate() {
-            let rows: Vec<usize> = (0..run.row_names.len()).filter(|&i| run.row_obstacle.get(i) == Some(&Some(k))).collect();
+            let rows: Vec<usize> = (0..run.row_names.len())
+                .filter(|&i| run.row_obstacle.get(i) == Some(&Some(k)))
+                .collect();
             let s = run
                 .records
                 .iter()
                 .map(|r| {
-                    let d = rows.iter().filter_map(|&i| r.row_distance_m.get(i).copied().flatten()).reduce(f64::min);
+                    let d = rows
+                        .iter()
+                        .filter_map(|&i| r.row_distance_m.get(i).copied().flatten())
+                        .reduce(f64::min);
                     (r.time_s, mm(d))
                 })
                 .collect();
@@ -92,15 +106,31 @@ impl Figure for Distances<'_> {
         let (w, _) = area.dim_in_pixel();
         let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_W_PX));
         let (d_s, d_i) = (run.d_s_m * 1e3, self.d_i_m * 1e3);
-        let values = || self.series.iter().flat_map(|s| s.1.iter().filter_map(|p| p.1)).filter(|v| v.is_finite());
+        let values = || {
+            self.series
+                .iter()
+                .flat_map(|s| s.1.iter().filter_map(|p| p.1))
+                .filter(|v| v.is_finite())
+        };
         let lo = values().fold(0.0f64, f64::min) - 5.0;
         let top = values().fold(d_i, f64::max).min(MIN_TOP_MM.max(3.0 * d_i)) * 1.05;
         let t_end = run.records.last().map_or(1.0, |r| r.time_s).max(1e-3);
-        let mut chart = time_chart(&plot_area, 0.0..t_end, lo..top, ("time (s)", "distance (mm)"), text)?;
-        let dashed = |y: f64, c: RGBColor| DashedPathElement::new([(0.0, y), (t_end, y)], 10, 6, c.stroke_width(2));
+        let mut chart = time_chart(
+            &plot_area,
+            0.0..t_end,
+            lo..top,
+            ("time (s)", "distance (mm)"),
+            text,
+        )?;
+        let dashed = |y: f64, c: RGBColor| {
+            DashedPathElement::new([(0.0, y), (t_end, y)], 10, 6, c.stroke_width(2))
+        };
         chart.draw_series(std::iter::once(dashed(d_s, BLACK)))?;
         chart.draw_series(std::iter::once(dashed(d_i, RGBColor(120, 120, 120))))?;
-        chart.draw_series(std::iter::once(PathElement::new([(0.0, 0.0), (t_end, 0.0)], RED.mix(0.6))))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            [(0.0, 0.0), (t_end, 0.0)],
+            RED.mix(0.6),
+        )))?;
         for (j, (_, s)) in self.series.iter().enumerate() {
             let c = PALETTE[j % PALETTE.len()];
             for run in clip_runs(s, lo, top) {

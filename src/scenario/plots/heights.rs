@@ -4,8 +4,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::render::{leg_color, legend, time_chart, title_strip, FigResult, Figure, Mark};
-use super::render::{HIP, OBSTACLE};
+use super::render::{FigResult, Figure};
+use super::style::{leg_color, legend, time_chart, title_strip, Mark, HIP, OBSTACLE};
 use crate::scenario::ScenarioRun;
 
 const SIZE_PX: (u32, u32) = (1400, 900);
@@ -38,7 +38,9 @@ impl<'a> Heights<'a> {
 fn padded(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
     if lo > hi {
         return 0.0..1.0;
     }
@@ -78,24 +80,60 @@ impl Figure for Heights<'_> {
             panels.split_vertically(ph * 2 / 5)
         };
         let t_end = run.records.last().map_or(1.0, |r| r.time_s).max(1e-3);
-        let hip = [self.series(|r| r.pelvis_ref_m[2]), self.series(|r| r.pelvis_m[2])];
-        let feet = [0, 1].map(|l| [self.series(|r| r.sole_ref_m[l][2]), self.series(|r| r.sole_m[l][2])]);
+        let hip = [
+            self.series(|r| r.pelvis_ref_m[2]),
+            self.series(|r| r.pelvis_m[2]),
+        ];
+        let feet = [0, 1].map(|l| {
+            [
+                self.series(|r| r.sole_ref_m[l][2]),
+                self.series(|r| r.sole_m[l][2]),
+            ]
+        });
         let tops: Vec<f64> = run.obstacles.iter().map(|o| o.z_range_m().1).collect();
 
         let hip_range = padded(hip.iter().flatten().map(|p| p.1));
-        let mut chart = time_chart(&upper, 0.0..t_end, hip_range, ("time (s)", "hip height z (m)"), text)?;
-        chart.draw_series(DashedLineSeries::new(hip[0].iter().copied(), 8, 5, HIP.stroke_width(2)))?;
+        let mut chart = time_chart(
+            &upper,
+            0.0..t_end,
+            hip_range,
+            ("time (s)", "hip height z (m)"),
+            text,
+        )?;
+        chart.draw_series(DashedLineSeries::new(
+            hip[0].iter().copied(),
+            8,
+            5,
+            HIP.stroke_width(2),
+        ))?;
         chart.draw_series(LineSeries::new(hip[1].iter().copied(), HIP.stroke_width(2)))?;
 
-        let feet_range = padded(feet.iter().flatten().flatten().map(|p| p.1).chain(tops.iter().copied()));
-        let mut chart = time_chart(&lower, 0.0..t_end, feet_range, ("time (s)", "sole height z (m)"), text)?;
+        let feet_range = padded(
+            feet.iter()
+                .flatten()
+                .flatten()
+                .map(|p| p.1)
+                .chain(tops.iter().copied()),
+        );
+        let mut chart = time_chart(
+            &lower,
+            0.0..t_end,
+            feet_range,
+            ("time (s)", "sole height z (m)"),
+            text,
+        )?;
         for top in &tops {
             let s = OBSTACLE.stroke_width(3);
             chart.draw_series(LineSeries::new([(0.0, *top), (t_end, *top)], s))?;
         }
         for (leg, [reference, measured]) in feet.iter().enumerate() {
             let c = leg_color(leg);
-            chart.draw_series(DashedLineSeries::new(reference.iter().copied(), 8, 5, c.mix(0.8).stroke_width(2)))?;
+            chart.draw_series(DashedLineSeries::new(
+                reference.iter().copied(),
+                8,
+                5,
+                c.mix(0.8).stroke_width(2),
+            ))?;
             chart.draw_series(LineSeries::new(measured.iter().copied(), c.stroke_width(2)))?;
         }
         if text {

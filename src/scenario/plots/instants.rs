@@ -46,13 +46,25 @@ pub(crate) fn snapshot_ticks(run: &ScenarioRun) -> Vec<usize> {
         Some(m) => swings
             .iter()
             .enumerate()
-            .min_by_key(|(_, s)| if m < s.1 { s.1 - m } else { m.saturating_sub(s.2) })
+            .min_by_key(|(_, s)| {
+                if m < s.1 {
+                    s.1 - m
+                } else {
+                    m.saturating_sub(s.2)
+                }
+            })
             .map_or(0, |(j, _)| j),
         None => 1,
     };
     let mut candidates: Vec<Option<usize>> = vec![min_tick, mid(j)];
     candidates.extend([j.checked_sub(1).and_then(mid), mid(j + 1), mid(j + 2)]);
-    candidates.extend([j.checked_sub(2).and_then(mid), mid(0), mid(1), mid(2), mid(3)]);
+    candidates.extend([
+        j.checked_sub(2).and_then(mid),
+        mid(0),
+        mid(1),
+        mid(2),
+        mid(3),
+    ]);
     let gap = (MIN_GAP_S / run.period_s.max(1e-6)).round() as usize;
     let mut chosen: Vec<usize> = Vec::with_capacity(MAX_SNAPSHOTS);
     for c in candidates.into_iter().flatten() {

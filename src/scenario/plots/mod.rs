@@ -6,12 +6,15 @@
 //! and is never called from the tick. It must never panic on a run's data: a missing
 //! font drops the text, bad numbers are skipped, failures are [`PlotError`]s.
 
+mod clip;
 mod distances;
 mod heights;
 mod instants;
 mod outline;
+mod poses;
 mod render;
 mod snapshots;
+mod style;
 mod summary;
 mod top_view;
 
@@ -59,8 +62,18 @@ pub fn write_figures(
     let stem = file_stem(run);
     let text = render::fonts_available();
     let mut files = Vec::with_capacity(8);
-    files.extend(render::render(&top_view::TopView::new(run), dir, &stem, text)?);
-    files.extend(render::render(&heights::Heights::new(run), dir, &stem, text)?);
+    files.extend(render::render(
+        &top_view::TopView::new(run),
+        dir,
+        &stem,
+        text,
+    )?);
+    files.extend(render::render(
+        &heights::Heights::new(run),
+        dir,
+        &stem,
+        text,
+    )?);
     let snaps = snapshots::Snapshots::new(run, model, segments);
     files.extend(render::render(&snaps, dir, &stem, text)?);
     let dist = distances::Distances::new(run, model.damper.d_i_m);

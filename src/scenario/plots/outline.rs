@@ -8,7 +8,11 @@ pub(crate) type P2 = [f64; 2];
 /// Convex hull of `points`, counter-clockwise, without collinear vertices (Andrew's
 /// monotone chain). One or two distinct points come back as they are.
 pub(crate) fn convex_hull(points: &[P2]) -> Vec<P2> {
-    let mut p: Vec<P2> = points.iter().copied().filter(|q| q[0].is_finite() && q[1].is_finite()).collect();
+    let mut p: Vec<P2> = points
+        .iter()
+        .copied()
+        .filter(|q| q[0].is_finite() && q[1].is_finite())
+        .collect();
     p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     p.dedup();
     if p.len() < 3 {
@@ -134,65 +138,15 @@ mod tests {
     #[test]
     fn segment_sweeps_to_stadium() {
         let o = rounded_hull(&[[0.0, 0.0], [0.0, -0.2]], 0.04, 64);
-        let (lo, hi) = o.iter().fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
-            ([lo[0].min(v[0]), lo[1].min(v[1])], [hi[0].max(v[0]), hi[1].max(v[1])])
-        });
+        let (lo, hi) = o
+            .iter()
+            .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
+                (
+                    [lo[0].min(v[0]), lo[1].min(v[1])],
+                    [hi[0].max(v[0]), hi[1].max(v[1])],
+                )
+            });
         assert!((hi[0] - lo[0] - 0.08).abs() < 1e-9);
         assert!((hi[1] - lo[1] - 0.28).abs() < 1e-9);
-    }
-}
-
-/// Clips the convex polygon `poly` to the box `x` × `y` (Sutherland-Hodgman); empty
-/// when it lies outside. Plotters pins points outside a chart to its border, so
-/// shapes are clipped before drawing.
-pub(crate) fn clip_to_box(poly: &[P2], x: (f64, f64), y: (f64, f64)) -> Vec<P2> {
-    // Each border as (axis, bound, keep-if-greater).
-    let borders = [(0, x.0, true), (0, x.1, false), (1, y.0, true), (1, y.1, false)];
-    let mut out: Vec<P2> = poly.to_vec();
-    for (axis, bound, greater) in borders {
-        let inside = |p: &P2| if greater { p[axis] >= bound } else { p[axis] <= bound };
-        let input = std::mem::take(&mut out);
-        for (i, cur) in input.iter().enumerate() {
-            let prev = input[(i + input.len() - 1) % input.len()];
-            let cross = |a: &P2, b: &P2| {
-                let t = (bound - a[axis]) / (b[axis] - a[axis]);
-                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-            };
-            match (inside(&prev), inside(cur)) {
-                (true, true) => out.push(*cur),
-                (true, false) => out.push(cross(&prev, cur)),
-                (false, true) => {
-                    out.push(cross(&prev, cur));
-                    out.push(*cur);
-                }
-                (false, false) => {}
-            }
-        }
-    }
-    out
-}
-
-#[cfg(test)]
-mod clip_tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    proptest! {
-        /// Clipped vertices lie in the box, and hull points inside the box stay inside
-        /// the clipped polygon.
-        #[test]
-        fn clipped_polygon_is_in_box(p in prop::collection::vec([-2.0..2.0f64, -2.0..2.0f64], 3..10),
-                                     probe in [-1.0..1.0f64, -1.0..1.0f64]) {
-            let hull = convex_hull(&p);
-            prop_assume!(hull.len() >= 3);
-            let c = clip_to_box(&hull, (-1.0, 1.0), (-1.0, 1.0));
-            for v in &c {
-                prop_assert!(v[0].abs() <= 1.0 + 1e-9 && v[1].abs() <= 1.0 + 1e-9);
-            }
-            if signed_distance(&hull, &probe) < -1e-6 {
-                prop_assert!(c.len() >= 3);
-                prop_assert!(signed_distance(&convex_hull(&c), &probe) <= 1e-6);
-            }
-        }
     }
 }

@@ -3,31 +3,36 @@
 //! ground. Volumes are placed with world_T_link = world_T_pelvis · pelvis_T_link (FK
 //! at the recorded joint angles) and drawn as their exact projected outlines.
 
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::Point3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::clip::clip_to_box;
 use super::instants::{min_distance_tick, snapshot_ticks};
-use super::outline::{clip_to_box, convex_hull, rounded_hull, P2};
-use super::render::{centred_font, equal_aspect, font, leg_color, legend, outline_path, title_strip, FigResult, Figure, Mark};
-use super::render::OBSTACLE;
+use super::outline::{convex_hull, rounded_hull, P2};
+use super::poses::{box_corners, world_volumes};
+use super::render::{FigResult, Figure};
+use super::style::{axis_formatter, centred_font, equal_aspect, font, grid_style, leg_color};
+use super::style::{legend, outline_path, title_strip, Mark, OBSTACLE};
 use crate::config::schema::SegmentSection;
 use crate::control::ControllerModel;
-use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace};
-use crate::scenario::{ScenarioRun, TickRecord};
+use crate::model::KinematicsWorkspace;
+use crate::scenario::ScenarioRun;
 
 /// Disk samples per turn of a projected outline.
 const ARC_STEPS: usize = 64;
 /// Plot width of one panel (px); its height follows the common extents.
 const PLOT_W_PX: u32 = 330;
 const MARGIN_PX: u32 = 8;
+/// Room for half of the last x label.
+const RIGHT_MARGIN_PX: u32 = 22;
 const Y_LABELS_PX: u32 = 62;
 const X_LABELS_PX: u32 = 45;
 const PANEL_TITLE_PX: u32 = 30;
 const TITLE_PX: u32 = 40;
 const LEGEND_PX: u32 = 40;
-/// Obstacles farther than this from the legs (m, horizontally) are left out of a view.
-const OBSTACLE_REACH_M: f64 = 0.25;
+/// Obstacles farther than this from the legs (m, along world x or y) are left out.
+const OBSTACLE_REACH_M: f64 = 0.1;
 
 /// The two drawing planes.
 #[derive(Clone, Copy)]
@@ -67,86 +72,48 @@ pub(crate) struct Snapshots<'a> {
     z_m: (f64, f64),
 }
 
-/// Core points (link frame, m) and radius of a segment's volume; `None` for an unknown kind.
-fn volume_core(s: &SegmentSection) -> Option<(Vec<Point3<f64>>, f64)> {
-    let p = |v: [f64; 3]| Point3::new(v[0], v[1], v[2]);
-    match s.kind.as_str() {
-        "capsule" => Some((vec![p(s.a_m?), p(s.b_m?)], s.radius_m)),
-        "round_box" => {
-            let (c, h) = (s.center_m?, s.half_extents_m?);
-            let corners = (0..8)
-                .map(|i| {
-                    let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
-                    Point3::new(c[0] + sign(1) * h[0], c[1] + sign(2) * h[1], c[2] + sign(4) * h[2])
-                })
-                .collect();
-            Some((corners, s.radius_m))
-        }
-        _ => None,
-    }
-}
-
-/// Pose of the pelvis in the world at a record.
-pub(crate) fn world_t_pelvis(r: &TickRecord) -> Isometry3<f64> {
-    let [w, x, y, z] = r.pelvis_quat;
-    Isometry3::from_parts(
-        Translation3::new(r.pelvis_m[0], r.pelvis_m[1], r.pelvis_m[2]),
-        UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
-    )
-}
-
-/// World-frame core points, radius and leg of every volume at record `r`.
-pub(crate) fn world_volumes(
-    model: &ControllerModel,
-    segments: &[SegmentSection],
-    ws: &mut KinematicsWorkspace,
-    r: &TickRecord,
-) -> Vec<(usize, Vec<Point3<f64>>, f64)> {
-    forward_kinematics(&model.robot, ws, &JointVector::from_column_slice(&r.q_rad));
-    let world_t_pelvis = world_t_pelvis(r);
-    segments
-        .iter()
-        .filter_map(|s| {
-            let link = model.robot.link_id(&s.link)?;
-            let leg = model
-                .segments
-                .iter()
-                .find(|g| g.name == s.name)
-                .map(|g| g.leg)
-                .or_else(|| model.robot.link_leg(link))
-                .unwrap_or(0);
-            let (core, radius_m) = volume_core(s)?;
-            let world_t_link = world_t_pelvis * ws.pelvis_T_link(link);
-            Some((leg, core.iter().map(|p| world_t_link * p).collect(), radius_m))
-        })
-        .collect()
-}
-
-/// The 8 corners of an obstacle box in the world (m).
-fn box_corners(o: &crate::gait::ObstacleBox) -> Vec<Point3<f64>> {
-    let (t, h) = (o.world_t_box(), o.half_extents_m());
-    (0..8)
-        .map(|i| {
-            let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
-            t * Point3::new(sign(1) * h.x, sign(2) * h.y, sign(4) * h.z)
-        })
-        .collect()
-}
-
 fn extent(points: impl Iterator<Item = f64>) -> (f64, f64) {
-    points.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| if v.is_finite() { (lo.min(v), hi.max(v)) } else { (lo, hi) })
+    points.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        if v.is_finite() {
+            (lo.min(v), hi.max(v))
+        } else {
+            (lo, hi)
+        }
+    })
 }
 
 impl<'a> Snapshots<'a> {
     /// Chooses the instants and computes every outline.
-    pub(crate) fn new(run: &'a ScenarioRun, model: &ControllerModel, segments: &[SegmentSection]) -> Self {
+    pub(crate) fn new(
+        run: &'a ScenarioRun,
+        model: &ControllerModel,
+        segments: &[SegmentSection],
+    ) -> Self {
         let ticks = snapshot_ticks(run);
         let mut ws = KinematicsWorkspace::new(&model.robot);
         let boxes: Vec<Vec<Point3<f64>>> = run.obstacles.iter().map(box_corners).collect();
         let mut panels: [Vec<Panel>; 2] = [Vec::new(), Vec::new()];
         for &k in &ticks {
-            let Some(r) = run.records.get(k) else { continue };
+            let Some(r) = run.records.get(k) else {
+                continue;
+            };
             let vols = world_volumes(model, segments, &mut ws, r);
+            // Horizontal extent of the legs in the world, [x, y] (m).
+            let legs = [0, 1].map(|a| {
+                extent(vols.iter().flat_map(|(_, core, radius)| {
+                    core.iter()
+                        .flat_map(move |p| [p[a] - radius, p[a] + radius])
+                }))
+            });
+            let near: Vec<&Vec<Point3<f64>>> = boxes
+                .iter()
+                .filter(|b| {
+                    (0..2).all(|a| {
+                        let (lo, hi) = extent(b.iter().map(|p| p[a]));
+                        lo < legs[a].1 + OBSTACLE_REACH_M && hi > legs[a].0 - OBSTACLE_REACH_M
+                    })
+                })
+                .collect();
             for (vi, view) in [View::Side, View::Front].into_iter().enumerate() {
                 let volumes: Vec<(usize, Vec<P2>)> = vols
                     .iter()
@@ -156,15 +123,15 @@ impl<'a> Snapshots<'a> {
                     })
                     .collect();
                 let (lo, hi) = extent(volumes.iter().flat_map(|v| v.1.iter().map(|p| p[0])));
-                let obstacles = boxes
+                let obstacles = near
                     .iter()
                     .map(|b| convex_hull(&b.iter().map(|p| view.project(p)).collect::<Vec<_>>()))
-                    .filter(|o| {
-                        let (olo, ohi) = extent(o.iter().map(|p| p[0]));
-                        olo < hi + OBSTACLE_REACH_M && ohi > lo - OBSTACLE_REACH_M
-                    })
                     .collect();
-                panels[vi].push(Panel { volumes, obstacles, centre_m: 0.5 * (lo + hi) });
+                panels[vi].push(Panel {
+                    volumes,
+                    obstacles,
+                    centre_m: 0.5 * (lo + hi),
+                });
             }
         }
         // Common extents: the widest panel, and every height (ground included).
@@ -201,12 +168,18 @@ impl<'a> Snapshots<'a> {
 
     fn panel_px(&self) -> (u32, u32) {
         (
-            PLOT_W_PX + 2 * MARGIN_PX + Y_LABELS_PX,
+            PLOT_W_PX + MARGIN_PX + RIGHT_MARGIN_PX + Y_LABELS_PX,
             self.plot_h_px() + 2 * MARGIN_PX + X_LABELS_PX + PANEL_TITLE_PX,
         )
     }
 
-    fn draw_panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, view: usize, i: usize, text: bool) -> FigResult
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        view: usize,
+        i: usize,
+        text: bool,
+    ) -> FigResult
     where
         DB::ErrorType: 'static,
     {
@@ -216,7 +189,14 @@ impl<'a> Snapshots<'a> {
         let k = self.ticks.get(i).copied().unwrap_or(0);
         let area = if text {
             let t = self.run.records.get(k).map_or(0.0, |r| r.time_s);
-            let mut title = format!("{}, t = {t:.2} s", if view == 0 { "side (x-z)" } else { "front (y-z, from ahead)" });
+            let mut title = format!(
+                "{}, t = {t:.2} s",
+                if view == 0 {
+                    "side (x-z)"
+                } else {
+                    "front (y-z, from ahead)"
+                }
+            );
             if let Some((_, d)) = self.min_tick.filter(|m| m.0 == k) {
                 title.push_str(&format!(", min d {:.1} mm", d * 1e3));
             }
@@ -227,36 +207,54 @@ impl<'a> Snapshots<'a> {
         } else {
             area.clone()
         };
-        let (lx, ly) = if text { (Y_LABELS_PX, X_LABELS_PX) } else { (0, 0) };
+        let (lx, ly) = if text {
+            (Y_LABELS_PX, X_LABELS_PX)
+        } else {
+            (0, 0)
+        };
         let (w, h) = area.dim_in_pixel();
-        let plot = (w.saturating_sub(2 * MARGIN_PX + lx), h.saturating_sub(2 * MARGIN_PX + ly));
+        let plot = (
+            w.saturating_sub(MARGIN_PX + RIGHT_MARGIN_PX + lx),
+            h.saturating_sub(2 * MARGIN_PX + ly),
+        );
         let half = 0.5 * self.width_m;
-        let (xr, zr) = equal_aspect(panel.centre_m - half..panel.centre_m + half, self.z_m.0..self.z_m.1, plot);
+        let (xr, zr) = equal_aspect(
+            panel.centre_m - half..panel.centre_m + half,
+            self.z_m.0..self.z_m.1,
+            plot,
+        );
         let (bx, bz) = ((xr.start, xr.end), (zr.start, zr.end));
         let mut chart = ChartBuilder::on(&area)
             .margin(MARGIN_PX)
+            .margin_right(RIGHT_MARGIN_PX)
             .x_label_area_size(ly)
             .y_label_area_size(lx)
             .build_cartesian_2d(xr.clone(), zr)?;
-        let two_decimals = |v: &f64| format!("{v:.2}");
+        let (fx, fz) = (axis_formatter(&xr), axis_formatter(&(bz.0..bz.1)));
         let mut mesh = chart.configure_mesh();
-        mesh.light_line_style(RGBColor(240, 240, 240)).bold_line_style(RGBColor(215, 215, 215));
+        grid_style(&mut mesh);
         if text {
             mesh.x_desc(if view == 0 { "x (m)" } else { "y (m)" })
                 .y_desc("z (m)")
                 .label_style(font(13))
                 .axis_desc_style(font(15))
                 .x_labels(5)
-                .x_label_formatter(&two_decimals)
-                .y_label_formatter(&two_decimals);
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fz);
         }
         mesh.draw()?;
-        chart.draw_series(std::iter::once(PathElement::new([(xr.start, 0.0), (xr.end, 0.0)], BLACK.stroke_width(2))))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            [(xr.start, 0.0), (xr.end, 0.0)],
+            BLACK.stroke_width(2),
+        )))?;
         for o in &panel.obstacles {
             let c = clip_to_box(o, bx, bz);
             if c.len() >= 3 {
                 let pts: Vec<(f64, f64)> = c.iter().map(|p| (p[0], p[1])).collect();
-                chart.draw_series(std::iter::once(Polygon::new(pts, OBSTACLE.mix(0.85).filled())))?;
+                chart.draw_series(std::iter::once(Polygon::new(
+                    pts,
+                    OBSTACLE.mix(0.85).filled(),
+                )))?;
             }
         }
         for (leg, outline) in &panel.volumes {
@@ -267,7 +265,10 @@ impl<'a> Snapshots<'a> {
             let pts: Vec<(f64, f64)> = c.iter().map(|p| (p[0], p[1])).collect();
             let color = leg_color(*leg);
             chart.draw_series(std::iter::once(Polygon::new(pts, color.mix(0.12).filled())))?;
-            chart.draw_series(std::iter::once(PathElement::new(outline_path(&c), color.stroke_width(2))))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                outline_path(&c),
+                color.stroke_width(2),
+            )))?;
         }
         Ok(())
     }

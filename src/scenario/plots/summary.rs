@@ -30,7 +30,11 @@ fn mm(v_m: f64) -> String {
 /// The cells of one run's row, in [`HEADINGS`] order.
 fn row(run: &ScenarioRun) -> [String; 11] {
     let m = &run.metrics;
-    let min_of = |v: &[crate::scenario::PairMinimum]| v.iter().map(|p| p.min_distance_m).fold(f64::INFINITY, f64::min);
+    let min_of = |v: &[crate::scenario::PairMinimum]| {
+        v.iter()
+            .map(|p| p.min_distance_m)
+            .fold(f64::INFINITY, f64::min)
+    };
     let landing_err = m
         .landings
         .iter()
@@ -69,12 +73,24 @@ pub fn write_summary_table(runs: &[&ScenarioRun]) -> String {
         cells
             .zip(widths)
             .enumerate()
-            .map(|(i, (c, w))| if i == 0 { format!("{c:<w$}") } else { format!("{c:>w$}") })
+            .map(|(i, (c, w))| {
+                if i == 0 {
+                    format!("{c:<w$}")
+                } else {
+                    format!("{c:>w$}")
+                }
+            })
             .collect::<Vec<_>>()
             .join("  ")
     };
     let mut out = vec![line(&mut HEADINGS.iter().copied())];
-    out.push(widths.iter().map(|w| "-".repeat(*w)).collect::<Vec<_>>().join("  "));
+    out.push(
+        widths
+            .iter()
+            .map(|w| "-".repeat(*w))
+            .collect::<Vec<_>>()
+            .join("  "),
+    );
     for r in &rows {
         out.push(line(&mut r.iter().map(String::as_str)));
     }

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use super::instants::snapshot_ticks;
+use super::poses::world_t_pelvis;
 use super::render::{self, Figure};
 use super::snapshots::Snapshots;
 use super::{write_figures, write_summary_table};
@@ -11,6 +12,7 @@ use crate::config::schema::SegmentSection;
 use crate::config::{default_config_path, load_controller_config};
 use crate::control::ControllerModel;
 use crate::gait::{load_scenario_named, scenarios_dir};
+use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace};
 use crate::scenario::{run_scenario, RunOptions, ScenarioRun};
 
 struct Fixture {
@@ -67,7 +69,11 @@ fn every_figure_is_written_as_svg_and_png() {
                 let text = String::from_utf8(bytes).unwrap();
                 assert!(text.contains("<svg"), "{}", path.display());
                 assert!(text.trim_end().ends_with("</svg>"), "{}", path.display());
-                assert!(text.matches('<').count() > 20, "{} has almost nothing drawn", path.display());
+                assert!(
+                    text.matches('<').count() > 20,
+                    "{} has almost nothing drawn",
+                    path.display()
+                );
                 if render::fonts_available() {
                     assert!(text.contains("<text"), "{} has no text", path.display());
                 }
@@ -122,6 +128,27 @@ fn figures_draw_without_text() {
     assert!(s.matches("<polygon").count() >= snaps.ticks().len() * 2 * f.segments.len());
 }
 
+/// world_T_pelvis (recorded pose, quaternion [w, x, y, z]) · pelvis_T_sole (FK at the
+/// recorded q) lands on the recorded sole position: the snapshot poses are the plant's.
+#[test]
+fn snapshot_poses_match_the_recorded_soles() {
+    let f = fixture();
+    let mut ws = KinematicsWorkspace::new(&f.model.robot);
+    for r in f.run.records.iter().step_by(37) {
+        forward_kinematics(
+            &f.model.robot,
+            &mut ws,
+            &JointVector::from_column_slice(&r.q_rad),
+        );
+        let world_t_pelvis = world_t_pelvis(r);
+        for leg in 0..2 {
+            let p = (world_t_pelvis * ws.pelvis_T_sole(leg)).translation.vector;
+            let err = (p - nalgebra::Vector3::from(r.sole_m[leg])).norm();
+            assert!(err < 1e-9, "t = {} s, leg {leg}: {err} m", r.time_s);
+        }
+    }
+}
+
 #[test]
 fn summary_table_has_a_row_per_run() {
     let f = fixture();
@@ -129,7 +156,13 @@ fn summary_table_has_a_row_per_run() {
     let lines: Vec<&str> = table.lines().collect();
     assert_eq!(lines.len(), 4, "{table}");
     assert!(lines[0].starts_with("scenario") && lines[0].contains("tick p99 us"));
-    let min_pair = f.run.metrics.pairs.iter().map(|p| p.min_distance_m).fold(f64::INFINITY, f64::min);
+    let min_pair = f
+        .run
+        .metrics
+        .pairs
+        .iter()
+        .map(|p| p.min_distance_m)
+        .fold(f64::INFINITY, f64::min);
     for row in &lines[2..] {
         let cells: Vec<&str> = row.split_whitespace().collect();
         assert_eq!(cells[0], "cross_legged");
@@ -138,5 +171,41 @@ fn summary_table_has_a_row_per_run() {
         assert_eq!(cells[4], if f.run.metrics.contact { "yes" } else { "no" });
     }
     // Columns line up: every line is as long as the header.
-    assert!(lines.iter().all(|l| l.chars().count() == lines[0].chars().count()));
+    assert!(lines
+        .iter()
+        .all(|l| l.chars().count() == lines[0].chars().count()));
+}
+
+/// Renders the four scenarios, with and without avoidance, into `<tmp>/figs` to look
+/// at (`cargo test --lib scenario::plots -- --ignored`).
+#[test]
+#[ignore = "writes figures for a person to look at"]
+fn render_every_scenario() {
+    let loaded = load_controller_config(&default_config_path()).unwrap();
+    let dir = std::env::temp_dir().join("figs");
+    let mut runs = Vec::new();
+    for name in [
+        "cross_legged",
+        "obstacle_avoidance",
+        "overstepping",
+        "landing_modification",
+    ] {
+        for avoidance in [true, false] {
+            let mut model = ControllerModel::from_config(&loaded).unwrap();
+            let spec = load_scenario_named(&scenarios_dir(), name).unwrap();
+            let run = run_scenario(
+                &spec,
+                &mut model,
+                RunOptions {
+                    avoidance,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            write_figures(&run, &model, &loaded.config.segments, &dir).unwrap();
+            runs.push(run);
+        }
+    }
+    println!("{}", write_summary_table(&runs.iter().collect::<Vec<_>>()));
+    println!("figures in {}", dir.display());
 }

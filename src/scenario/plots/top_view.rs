@@ -6,8 +6,10 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::render::{bounds, equal_aspect, font, leg_color, legend, outline_path, title_strip, FigResult, Figure, Mark};
-use super::render::{MOVED, OBSTACLE};
+use super::clip::clip_to_box;
+use super::render::{FigResult, Figure};
+use super::style::{axis_formatter, bounds, equal_aspect, font, grid_style, leg_color, legend};
+use super::style::{outline_path, title_strip, Mark, MOVED, OBSTACLE};
 use crate::gait::{FootRectangle, Footstep};
 use crate::scenario::ScenarioRun;
 
@@ -15,10 +17,14 @@ use crate::scenario::ScenarioRun;
 const WIDTH_PX: u32 = 1500;
 /// Pixels around the plot: margin, y labels; title, x labels, legend strip.
 const MARGIN_PX: u32 = 12;
+/// Room for half of the last x label.
+const RIGHT_MARGIN_PX: u32 = 25;
 const Y_LABELS_PX: u32 = 75;
 const X_LABELS_PX: u32 = 55;
 const TITLE_PX: u32 = 40;
 const LEGEND_PX: u32 = 40;
+/// Obstacles are shown up to this far beyond the feet's extent (m).
+const OBSTACLE_REACH_M: f64 = 0.06;
 
 /// The top-view figure of a run.
 pub(crate) struct TopView<'a> {
@@ -35,24 +41,49 @@ impl<'a> TopView<'a> {
     pub(crate) fn new(run: &'a ScenarioRun) -> Self {
         let paths = [0, 1].map(|leg| {
             [
-                thin(run.records.iter().map(|r| (r.sole_ref_m[leg][0], r.sole_ref_m[leg][1]))),
-                thin(run.records.iter().map(|r| (r.sole_m[leg][0], r.sole_m[leg][1]))),
+                thin(
+                    run.records
+                        .iter()
+                        .map(|r| (r.sole_ref_m[leg][0], r.sole_ref_m[leg][1])),
+                ),
+                thin(
+                    run.records
+                        .iter()
+                        .map(|r| (r.sole_m[leg][0], r.sole_m[leg][1])),
+                ),
             ]
         });
         let rect = FootRectangle::PAPER;
-        let mut pts: Vec<[f64; 2]> = paths.iter().flatten().flatten().map(|p| [p.0, p.1]).collect();
+        let mut pts: Vec<[f64; 2]> = paths
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|p| [p.0, p.1])
+            .collect();
         for f in footprints(run) {
             pts.extend(rect.corners_world(&f.1).iter().map(|c| [c.x, c.y]));
         }
+        // Obstacles count only near the feet: a long bar would squash the figure.
+        let (fx, fy) = bounds(pts.iter().copied(), OBSTACLE_REACH_M);
         for o in &run.obstacles {
-            pts.extend(o.footprint_world().iter().map(|c| [c.x, c.y]));
+            let c = clip_to_box(
+                &o.footprint_world().map(|c| [c.x, c.y]),
+                (fx.start, fx.end),
+                (fy.start, fy.end),
+            );
+            pts.extend(c);
         }
         let (x_m, y_m) = bounds(pts, 0.03);
-        Self { run, paths, x_m, y_m }
+        Self {
+            run,
+            paths,
+            x_m,
+            y_m,
+        }
     }
 
     fn plot_px(&self) -> (u32, u32) {
-        let w = WIDTH_PX - 2 * MARGIN_PX - Y_LABELS_PX;
+        let w = WIDTH_PX - MARGIN_PX - RIGHT_MARGIN_PX - Y_LABELS_PX;
         let ratio = (self.y_m.end - self.y_m.start) / (self.x_m.end - self.x_m.start).max(1e-6);
         (w, ((f64::from(w) * ratio) as u32).clamp(260, 900))
     }
@@ -73,7 +104,10 @@ fn footprints(run: &ScenarioRun) -> Vec<(usize, Footstep, Kind)> {
         }
     }
     for l in &run.landings {
-        let yaw_rad = run.final_footsteps.get(l.step).map_or(0.0, |s| s.pose.yaw_rad);
+        let yaw_rad = run
+            .final_footsteps
+            .get(l.step)
+            .map_or(0.0, |s| s.pose.yaw_rad);
         let pose = Footstep {
             position_m: nalgebra::Vector2::new(l.landed_m[0], l.landed_m[1]),
             yaw_rad,
@@ -109,7 +143,10 @@ impl Figure for TopView<'_> {
 
     fn size_px(&self) -> (u32, u32) {
         let (_, h) = self.plot_px();
-        (WIDTH_PX, h + 2 * MARGIN_PX + TITLE_PX + X_LABELS_PX + LEGEND_PX)
+        (
+            WIDTH_PX,
+            h + 2 * MARGIN_PX + TITLE_PX + X_LABELS_PX + LEGEND_PX,
+        )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, text: bool) -> FigResult
@@ -130,33 +167,57 @@ impl Figure for TopView<'_> {
         };
         let (w, h) = area.dim_in_pixel();
         let (chart_area, legend_area) = area.split_vertically(h.saturating_sub(LEGEND_PX));
-        let (lx, ly) = if text { (Y_LABELS_PX, X_LABELS_PX) } else { (0, 0) };
+        let (lx, ly) = if text {
+            (Y_LABELS_PX, X_LABELS_PX)
+        } else {
+            (0, 0)
+        };
         let plot = (
-            w.saturating_sub(2 * MARGIN_PX + lx),
+            w.saturating_sub(MARGIN_PX + RIGHT_MARGIN_PX + lx),
             (h.saturating_sub(LEGEND_PX)).saturating_sub(2 * MARGIN_PX + ly),
         );
         let (xr, yr) = equal_aspect(self.x_m.clone(), self.y_m.clone(), plot);
+        let (bx, by) = ((xr.start, xr.end), (yr.start, yr.end));
+        let (fx, fy) = (axis_formatter(&xr), axis_formatter(&yr));
         let mut chart = ChartBuilder::on(&chart_area)
             .margin(MARGIN_PX)
+            .margin_right(RIGHT_MARGIN_PX)
             .x_label_area_size(ly)
             .y_label_area_size(lx)
             .build_cartesian_2d(xr, yr)?;
-        let two_decimals = |v: &f64| format!("{v:.2}");
         let mut mesh = chart.configure_mesh();
-        mesh.light_line_style(RGBColor(235, 235, 235)).bold_line_style(RGBColor(205, 205, 205));
+        grid_style(&mut mesh);
         if text {
-            mesh.x_desc("x (m)").y_desc("y (m)").label_style(font(15)).axis_desc_style(font(17));
-            mesh.x_label_formatter(&two_decimals).y_label_formatter(&two_decimals);
+            mesh.x_desc("x (m)")
+                .y_desc("y (m)")
+                .label_style(font(15))
+                .axis_desc_style(font(17));
+            mesh.x_label_formatter(&fx).y_label_formatter(&fy);
         }
         mesh.draw()?;
         for o in &run.obstacles {
-            let c: Vec<(f64, f64)> = o.footprint_world().iter().map(|c| (c.x, c.y)).collect();
-            chart.draw_series(std::iter::once(Polygon::new(c.clone(), OBSTACLE.mix(0.8).filled())))?;
-            let ring = outline_path(&c.iter().map(|p| [p.0, p.1]).collect::<Vec<_>>());
-            chart.draw_series(std::iter::once(PathElement::new(ring, RGBColor(90, 90, 90))))?;
+            let c = clip_to_box(&o.footprint_world().map(|c| [c.x, c.y]), bx, by);
+            if c.len() >= 3 {
+                let fill: Vec<(f64, f64)> = c.iter().map(|p| (p[0], p[1])).collect();
+                chart.draw_series(std::iter::once(Polygon::new(
+                    fill,
+                    OBSTACLE.mix(0.8).filled(),
+                )))?;
+                chart.draw_series(std::iter::once(PathElement::new(
+                    outline_path(&c),
+                    RGBColor(90, 90, 90),
+                )))?;
+            }
         }
         let rect = FootRectangle::PAPER;
-        for (leg, pose, kind) in footprints(run) {
+        // Landed (solid) first, so the planned and moved outlines stay visible on top.
+        let mut prints = footprints(run);
+        prints.sort_by_key(|p| match p.2 {
+            Kind::Landed => 0,
+            Kind::Planned => 1,
+            Kind::Moved => 2,
+        });
+        for (leg, pose, kind) in prints {
             let ring = outline_path(&rect.corners_world(&pose).map(|c| [c.x, c.y]));
             match kind {
                 Kind::Planned => {
@@ -168,13 +229,21 @@ impl Figure for TopView<'_> {
                     chart.draw_series(std::iter::once(DashedPathElement::new(ring, 6, 4, s)))?;
                 }
                 Kind::Landed => {
-                    chart.draw_series(std::iter::once(PathElement::new(ring, leg_color(leg).stroke_width(2))))?;
+                    chart.draw_series(std::iter::once(PathElement::new(
+                        ring,
+                        leg_color(leg).stroke_width(2),
+                    )))?;
                 }
             }
         }
         for (leg, [reference, measured]) in self.paths.iter().enumerate() {
             let c = leg_color(leg);
-            chart.draw_series(DashedLineSeries::new(reference.iter().copied(), 8, 5, c.mix(0.8).stroke_width(2)))?;
+            chart.draw_series(DashedLineSeries::new(
+                reference.iter().copied(),
+                8,
+                5,
+                c.mix(0.8).stroke_width(2),
+            ))?;
             chart.draw_series(LineSeries::new(measured.iter().copied(), c.stroke_width(2)))?;
         }
         if text {
@@ -195,4 +264,3 @@ impl Figure for TopView<'_> {
         Ok(())
     }
 }
-

@@ -1,0 +1,82 @@
+//! Criterion benches of the tick, per stage and whole, on the real cross-legged
+//! inputs: kinematics, assembly (validation + kinematics + distances + objective),
+//! the solve, and the whole tick on the warm path and Clarabel-only; scaling with
+//! 0..16 obstacles. Inputs are generated outside the timed closures.
+
+mod common;
+
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
+use sidestep::control::{assemble, tick, TickInputs, TickOutput, TickWorkspace};
+use sidestep::model::{forward_kinematics, sole_jacobians, KinematicsWorkspace};
+
+fn stages(c: &mut Criterion) {
+    let inputs = common::cross_legged_inputs();
+    let model = common::controller(8);
+    let obstacles = common::obstacles(2);
+    let mut kin = KinematicsWorkspace::new(&model.robot);
+    let mut k = 0usize;
+    c.bench_function("stage/kinematics (FK + 2 sole Jacobians)", |b| {
+        b.iter(|| {
+            let r = &inputs[k % inputs.len()];
+            k += 1;
+            forward_kinematics(&model.robot, &mut kin, &r.q_rad);
+            sole_jacobians(&model.robot, &mut kin);
+        })
+    });
+    let mut ws = TickWorkspace::new(&model).expect("workspace");
+    let mut out = TickOutput::new(model.n_rows());
+    c.bench_function("stage/assemble (kinematics + 13 distances + objective + bounds)", |b| {
+        b.iter(|| {
+            let r = &inputs[k % inputs.len()];
+            k += 1;
+            let i = TickInputs { q_rad: Some(&r.q_rad), gait: Some(&r.gait), obstacles: &obstacles, input_faults: Default::default() };
+            assemble(&model, &mut ws, &i, &mut out)
+        })
+    });
+    for (name, warm) in [("warm", true), ("clarabel_only", false)] {
+        let mut ws = TickWorkspace::new(&model).expect("workspace");
+        ws.solver_mut().set_warm_start_enabled(warm);
+        let mut out = TickOutput::new(model.n_rows());
+        c.bench_function(&format!("stage/solve ({name})"), |b| {
+            b.iter_batched(
+                || (),
+                |()| {
+                    let r = &inputs[k % inputs.len()];
+                    k += 1;
+                    let i = TickInputs { q_rad: Some(&r.q_rad), gait: Some(&r.gait), obstacles: &obstacles, input_faults: Default::default() };
+                    if let Some(a) = assemble(&model, &mut ws, &i, &mut out) {
+                        sidestep::control::solve(&model, &mut ws, &a, &mut out);
+                    }
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
+}
+
+fn whole_tick(c: &mut Criterion) {
+    let inputs = common::cross_legged_inputs();
+    let mut group = c.benchmark_group("tick");
+    for &n in &common::SCALING {
+        let model = common::controller(n.max(1));
+        let obstacles = common::obstacles(n);
+        for (name, warm) in [("warm", true), ("clarabel_only", false)] {
+            let mut ws = TickWorkspace::new(&model).expect("workspace");
+            ws.solver_mut().set_warm_start_enabled(warm);
+            let mut out = TickOutput::new(model.n_rows());
+            let mut k = 0usize;
+            group.bench_with_input(BenchmarkId::new(name, format!("{n}_obstacles")), &n, |b, _| {
+                b.iter(|| {
+                    let r = &inputs[k % inputs.len()];
+                    k += 1;
+                    let i = TickInputs { q_rad: Some(&r.q_rad), gait: Some(&r.gait), obstacles: &obstacles, input_faults: Default::default() };
+                    tick(&model, &mut ws, &i, &mut out);
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, stages, whole_tick);
+criterion_main!(benches);
