@@ -25,14 +25,22 @@ fn stages(c: &mut Criterion) {
     });
     let mut ws = TickWorkspace::new(&model).expect("workspace");
     let mut out = TickOutput::new(model.n_rows());
-    c.bench_function("stage/assemble (kinematics + 13 distances + objective + bounds)", |b| {
-        b.iter(|| {
-            let r = &inputs[k % inputs.len()];
-            k += 1;
-            let i = TickInputs { q_rad: Some(&r.q_rad), gait: Some(&r.gait), obstacles: &obstacles, input_faults: Default::default() };
-            assemble(&model, &mut ws, &i, &mut out)
-        })
-    });
+    c.bench_function(
+        "stage/assemble (kinematics + 13 distances + objective + bounds)",
+        |b| {
+            b.iter(|| {
+                let r = &inputs[k % inputs.len()];
+                k += 1;
+                let i = TickInputs {
+                    q_rad: Some(&r.q_rad),
+                    gait: Some(&r.gait),
+                    obstacles: &obstacles,
+                    input_faults: Default::default(),
+                };
+                assemble(&model, &mut ws, &i, &mut out)
+            })
+        },
+    );
     for (name, warm) in [("warm", true), ("clarabel_only", false)] {
         let mut ws = TickWorkspace::new(&model).expect("workspace");
         ws.solver_mut().set_warm_start_enabled(warm);
@@ -43,7 +51,12 @@ fn stages(c: &mut Criterion) {
                 |()| {
                     let r = &inputs[k % inputs.len()];
                     k += 1;
-                    let i = TickInputs { q_rad: Some(&r.q_rad), gait: Some(&r.gait), obstacles: &obstacles, input_faults: Default::default() };
+                    let i = TickInputs {
+                        q_rad: Some(&r.q_rad),
+                        gait: Some(&r.gait),
+                        obstacles: &obstacles,
+                        input_faults: Default::default(),
+                    };
                     if let Some(a) = assemble(&model, &mut ws, &i, &mut out) {
                         sidestep::control::solve(&model, &mut ws, &a, &mut out);
                     }
@@ -65,14 +78,23 @@ fn whole_tick(c: &mut Criterion) {
             ws.solver_mut().set_warm_start_enabled(warm);
             let mut out = TickOutput::new(model.n_rows());
             let mut k = 0usize;
-            group.bench_with_input(BenchmarkId::new(name, format!("{n}_obstacles")), &n, |b, _| {
-                b.iter(|| {
-                    let r = &inputs[k % inputs.len()];
-                    k += 1;
-                    let i = TickInputs { q_rad: Some(&r.q_rad), gait: Some(&r.gait), obstacles: &obstacles, input_faults: Default::default() };
-                    tick(&model, &mut ws, &i, &mut out);
-                })
-            });
+            group.bench_with_input(
+                BenchmarkId::new(name, format!("{n}_obstacles")),
+                &n,
+                |b, _| {
+                    b.iter(|| {
+                        let r = &inputs[k % inputs.len()];
+                        k += 1;
+                        let i = TickInputs {
+                            q_rad: Some(&r.q_rad),
+                            gait: Some(&r.gait),
+                            obstacles: &obstacles,
+                            input_faults: Default::default(),
+                        };
+                        tick(&model, &mut ws, &i, &mut out);
+                    })
+                },
+            );
         }
     }
     group.finish();

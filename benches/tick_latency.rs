@@ -34,7 +34,12 @@ fn measure(n_obstacles: usize, warm: bool, inputs: &[sidestep::scenario::Recorde
     for _ in 0..passes {
         ws.reset();
         for r in inputs {
-            let i = TickInputs { q_rad: Some(&r.q_rad), gait: Some(&r.gait), obstacles: &obstacles, input_faults: Default::default() };
+            let i = TickInputs {
+                q_rad: Some(&r.q_rad),
+                gait: Some(&r.gait),
+                obstacles: &obstacles,
+                input_faults: Default::default(),
+            };
             let t0 = Instant::now();
             tick(&model, &mut ws, &i, &mut out);
             let ns = t0.elapsed().as_nanos() as u64;
@@ -60,10 +65,24 @@ fn main() {
     if quick {
         inputs.truncate(200);
     }
-    println!("tick wall time (µs) on the cross-legged run, {} ticks per configuration", 9_900usize.div_ceil(inputs.len()) * inputs.len());
+    println!(
+        "tick wall time (µs) on the cross-legged run, {} ticks per configuration",
+        9_900usize.div_ceil(inputs.len()) * inputs.len()
+    );
     println!(
         "{:>9} | {:>8} {:>8} {:>8} {:>8} {:>9} | {:>8} {:>8} {:>8} {:>8} | {:>9} {:>9}",
-        "obstacles", "warm p50", "p99", "p99.9", "max", "clarabel%", "cl. p50", "p99", "p99.9", "max", "p50 ratio", "p99 ratio"
+        "obstacles",
+        "warm p50",
+        "p99",
+        "p99.9",
+        "max",
+        "clarabel%",
+        "cl. p50",
+        "p99",
+        "p99.9",
+        "max",
+        "p50 ratio",
+        "p99 ratio"
     );
     for &n in &common::SCALING {
         let w = measure(n, true, &inputs);

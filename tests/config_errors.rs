@@ -74,9 +74,17 @@ fn every_unknown_key_is_reported() {
         .replace("w_cart = 1.0", "w_kart = 1.0");
     let path = write_config("unknown", &text);
     let err = load_controller_config(&path).unwrap_err();
-    let keys: Vec<&str> = err.problems.iter().map(|p| p.key.as_str()).collect();
-    assert_eq!(keys, vec!["velocity_damper.zeta", "cartesian.w_kart"], "{err}");
-    assert!(err.problems[1].reason.contains("w_cart"), "{err}");
+    // Order follows `toml::Table` iteration (sorted keys without toml's
+    // `preserve_order` feature), so compare as a set.
+    let mut keys: Vec<&str> = err.problems.iter().map(|p| p.key.as_str()).collect();
+    keys.sort_unstable();
+    assert_eq!(
+        keys,
+        vec!["cartesian.w_kart", "velocity_damper.zeta"],
+        "{err}"
+    );
+    let typo = err.problems.iter().find(|p| p.key == "cartesian.w_kart");
+    assert!(typo.is_some_and(|p| p.reason.contains("w_cart")), "{err}");
 }
 
 #[test]
@@ -84,14 +92,20 @@ fn a_missing_key_and_a_wrong_type_name_their_key() {
     let path = write_config("missing", &shipped().replace("max_iter = 50\n", ""));
     let err = load_controller_config(&path).unwrap_err();
     assert!(err.to_string().contains("max_iter"), "{err}");
-    let path = write_config("type", &shipped().replace("period_s = 0.005", "period_s = \"fast\""));
+    let path = write_config(
+        "type",
+        &shipped().replace("period_s = 0.005", "period_s = \"fast\""),
+    );
     let err = load_controller_config(&path).unwrap_err();
     assert!(err.problems[0].key.contains("period_s"), "{err}");
 }
 
 #[test]
 fn a_missing_urdf_is_named() {
-    let path = write_config("urdf", &shipped().replace("urdf = \"coman.urdf\"", "urdf = \"nope.urdf\""));
+    let path = write_config(
+        "urdf",
+        &shipped().replace("urdf = \"coman.urdf\"", "urdf = \"nope.urdf\""),
+    );
     let err = load_controller_config(&path).unwrap_err();
     assert_eq!(err.problems[0].key, "robot.urdf", "{err}");
 }

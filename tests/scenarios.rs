@@ -59,11 +59,20 @@ fn with_avoidance_nothing_comes_closer_than_d_s_and_footsteps_land_on_plan() {
             );
             if !l.modified {
                 let planned = l.landing.planned_m;
-                let d = (l.landing.landed_m[0] - planned[0]).hypot(l.landing.landed_m[1] - planned[1]);
-                assert!(d <= 5e-3, "{name}: unmodified step {} is {d} m off its plan", l.landing.step);
+                let d =
+                    (l.landing.landed_m[0] - planned[0]).hypot(l.landing.landed_m[1] - planned[1]);
+                assert!(
+                    d <= 5e-3,
+                    "{name}: unmodified step {} is {d} m off its plan",
+                    l.landing.step
+                );
             }
         }
-        assert_eq!(m.solver.failed, 0, "{name}: {} failed solves", m.solver.failed);
+        assert_eq!(
+            m.solver.failed, 0,
+            "{name}: {} failed solves",
+            m.solver.failed
+        );
     }
 }
 
@@ -95,14 +104,26 @@ fn overstepping_lifts_the_foot_over_the_bar_and_the_hip_above_its_reference() {
             let x = rec.sole_m[s][0];
             if (bar_x0..=bar_x1).contains(&x) {
                 crossed += 1;
-                assert!(rec.sole_m[s][2] > bar_top, "sole at {:?} under the bar top {bar_top}", rec.sole_m[s]);
+                assert!(
+                    rec.sole_m[s][2] > bar_top,
+                    "sole at {:?} under the bar top {bar_top}",
+                    rec.sole_m[s]
+                );
             }
         }
     }
     assert!(crossed > 0, "no swing crossed the bar");
     // The paper's Fig 9: the hip rises above its reference, the foot above its 0.1 m lift.
-    assert!(r.metrics.max_hip_rise_m > 5e-3, "hip rise {}", r.metrics.max_hip_rise_m);
-    assert!(r.metrics.max_swing_height_m > bar_top, "swing height {}", r.metrics.max_swing_height_m);
+    assert!(
+        r.metrics.max_hip_rise_m > 5e-3,
+        "hip rise {}",
+        r.metrics.max_hip_rise_m
+    );
+    assert!(
+        r.metrics.max_swing_height_m > bar_top,
+        "swing height {}",
+        r.metrics.max_swing_height_m
+    );
     // Both feet end beyond the bar.
     let last = r.records.last().unwrap();
     assert!(last.sole_m[0][0] > bar_x1 && last.sole_m[1][0] > bar_x1);
@@ -118,8 +139,16 @@ fn landing_modification_moves_the_second_footstep_in_front_of_the_bar() {
         .iter()
         .find(|l| l.landing.step == 1)
         .expect("the 2nd footstep landed");
-    assert!(second.modified, "the 2nd footstep was not moved: {:?}", second.shift_m);
-    assert!(second.shift_m[0] < 0.0, "moved {:?}, not back", second.shift_m);
+    assert!(
+        second.modified,
+        "the 2nd footstep was not moved: {:?}",
+        second.shift_m
+    );
+    assert!(
+        second.shift_m[0] < 0.0,
+        "moved {:?}, not back",
+        second.shift_m
+    );
     // Its whole sole (front edge 0.08 m ahead of the ankle) lands in front of the bar.
     assert!(
         second.landing.landed_m[0] + 0.08 < bar_x0,
@@ -128,13 +157,26 @@ fn landing_modification_moves_the_second_footstep_in_front_of_the_bar() {
     );
     assert!(r.metrics.max_landing_shift_m > 0.0);
     // Then the robot steps over the bar and walks the (shifted) plan to its end.
-    let beyond = r.metrics.landings.iter().filter(|l| l.landing.landed_m[0] - 0.06 > bar_x1).count();
+    let beyond = r
+        .metrics
+        .landings
+        .iter()
+        .filter(|l| l.landing.landed_m[0] - 0.06 > bar_x1)
+        .count();
     assert!(beyond >= 2, "only {beyond} footsteps beyond the bar");
     for l in r.metrics.landings.iter().filter(|l| l.landing.step > 1) {
-        assert!(l.error_m <= 5e-3, "step {} off its plan by {}", l.landing.step, l.error_m);
+        assert!(
+            l.error_m <= 5e-3,
+            "step {} off its plan by {}",
+            l.landing.step,
+            l.error_m
+        );
         let s = l.shift_m;
         let s1 = second.shift_m;
-        assert!((s[0] - s1[0]).hypot(s[1] - s1[1]) < 1e-9, "later footsteps shift by the same amount");
+        assert!(
+            (s[0] - s1[0]).hypot(s[1] - s1[1]) < 1e-9,
+            "later footsteps shift by the same amount"
+        );
     }
 }
 

@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::{
-    tick, ControllerModel, FaultFlags, GaitInput, ObstacleBox, ObstacleSet, TickInputs,
-    TickOutput, TickWorkspace,
+    tick, ControllerModel, FaultFlags, GaitInput, ObstacleBox, ObstacleSet, TickInputs, TickOutput,
+    TickWorkspace,
 };
 use sidestep::model::{forward_kinematics, KinematicsWorkspace};
 use sidestep::qp::tasks::Twist;
@@ -52,7 +52,8 @@ fn ticks_allocate_only_inside_clarabel() {
     let mut nan_q = q;
     nan_q[4] = f64::NAN;
 
-    let (mut ticks, mut clarabel_ticks, mut clarabel_allocs, mut other_allocs) = (0u64, 0u64, 0u64, 0u64);
+    let (mut ticks, mut clarabel_ticks, mut clarabel_allocs, mut other_allocs) =
+        (0u64, 0u64, 0u64, 0u64);
     let (mut holds, mut infeasible, mut nan_holds, mut max_obstacles_seen) = (0, 0, 0, 0);
     let (mut obstacle_rows_on, mut rows_active, mut switches, mut last_in_qp) = (0, 0, 0, 0usize);
     for k in 0..12_000u32 {
@@ -81,7 +82,8 @@ fn ticks_allocate_only_inside_clarabel() {
         obstacles.clear();
         let n = ((k / 300) % 6) as usize;
         for i in 0..n {
-            let p_pelvis = stance[1].translation.vector + Vector3::new(0.15 + 0.03 * i as f64, 0.0, 0.0);
+            let p_pelvis =
+                stance[1].translation.vector + Vector3::new(0.15 + 0.03 * i as f64, 0.0, 0.0);
             let world_p = support_t_pelvis * nalgebra::Point3::from(p_pelvis);
             obstacles.push(ObstacleBox {
                 world_t_box: Isometry3::from_parts(
@@ -116,7 +118,8 @@ fn ticks_allocate_only_inside_clarabel() {
 
         ticks += 1;
         // A tick whose warm start was refused calls Clarabel (path Clarabel, or Failed after it).
-        let reached_clarabel = out.report.qp.iterations > 0 || out.report.qp.path == SolvePath::Clarabel;
+        let reached_clarabel =
+            out.report.qp.iterations > 0 || out.report.qp.path == SolvePath::Clarabel;
         if reached_clarabel {
             clarabel_ticks += 1;
             clarabel_allocs += allocs;
@@ -125,7 +128,10 @@ fn ticks_allocate_only_inside_clarabel() {
         }
         assert!(out.q_target_rad.iter().all(|v| v.is_finite()), "tick {k}");
         let in_qp = out.report.row_in_qp.iter().filter(|b| **b).count();
-        if out.report.row_in_qp[model.self_pair_count..].iter().any(|b| *b) {
+        if out.report.row_in_qp[model.self_pair_count..]
+            .iter()
+            .any(|b| *b)
+        {
             obstacle_rows_on += 1;
         }
         if out.report.row_active.iter().any(|b| *b) {
@@ -143,7 +149,11 @@ fn ticks_allocate_only_inside_clarabel() {
             infeasible += 1;
         }
         if nan_tick {
-            assert!(f.contains(FaultFlags::NON_FINITE | FaultFlags::HOLD), "tick {k}: {:?}", f.names());
+            assert!(
+                f.contains(FaultFlags::NON_FINITE | FaultFlags::HOLD),
+                "tick {k}: {:?}",
+                f.names()
+            );
             nan_holds += 1;
         }
         if !f.contains(FaultFlags::HOLD) {
@@ -161,9 +171,15 @@ fn ticks_allocate_only_inside_clarabel() {
         ticks - clarabel_ticks
     );
     assert!(ticks >= 10_000);
-    assert!(infeasible >= 10, "the infeasible ticks were not infeasible ({infeasible})");
+    assert!(
+        infeasible >= 10,
+        "the infeasible ticks were not infeasible ({infeasible})"
+    );
     assert!(nan_holds >= 10);
     assert!(max_obstacles_seen == 5);
     assert!(obstacle_rows_on > 1000 && rows_active > 1000 && switches > 100);
-    assert_eq!(other_allocs, 0, "ticks that never reached Clarabel allocated");
+    assert_eq!(
+        other_allocs, 0,
+        "ticks that never reached Clarabel allocated"
+    );
 }

@@ -39,7 +39,11 @@ fn sweep(avoidance: bool) -> (Vec<f64>, f64) {
         // Lift the right foot in the first 0.25 s, then sweep it inward (+y) at constant speed.
         let s_lift = (t / 0.25).min(1.0);
         let s_sweep = ((t - 0.25) / sweep_s).clamp(0.0, 1.0);
-        let vy = if (0.25..0.25 + sweep_s).contains(&t) { sweep_m / sweep_s } else { 0.0 };
+        let vy = if (0.25..0.25 + sweep_s).contains(&t) {
+            sweep_m / sweep_s
+        } else {
+            0.0
+        };
         let vz = if t < 0.25 { lift_m / 0.25 } else { 0.0 };
         let offset = Translation3::new(0.0, sweep_m * s_sweep, lift_m * s_lift);
         max_ref_offset = max_ref_offset.max(sweep_m * s_sweep);

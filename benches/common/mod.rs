@@ -23,7 +23,9 @@ pub fn cross_legged_inputs() -> Vec<RecordedInputs> {
         record_inputs: true,
         ..Default::default()
     };
-    run_scenario(&spec, &mut model, options).expect("run").inputs
+    run_scenario(&spec, &mut model, options)
+        .expect("run")
+        .inputs
 }
 
 /// `k` thin posts along the outside of the right foot's path, world frame; the

@@ -187,7 +187,10 @@ pub(crate) const KNOWN_KEYS: &[(&str, &[&str])] = &[
             "radius_m",
         ],
     ),
-    ("collision", &["pairs", "obstacle_segments", "max_obstacles"]),
+    (
+        "collision",
+        &["pairs", "obstacle_segments", "max_obstacles"],
+    ),
     ("velocity_damper", &["xi_m_s", "d_s_m", "d_i_m"]),
     ("joint_limit_damper", &["xi_q_rad_s", "q_s_rad", "q_i_rad"]),
     ("cartesian", &["k_cart_1_s", "w_cart", "w_e_default"]),

@@ -99,11 +99,18 @@ fn key_at(text: &str, offset: usize) -> String {
     }
 }
 
-fn build_model(config: &ControllerConfig, urdf: &Path, problems: &mut Problems) -> Option<RobotModel> {
+fn build_model(
+    config: &ControllerConfig,
+    urdf: &Path,
+    problems: &mut Problems,
+) -> Option<RobotModel> {
     if config.robot.legs.len() != 2 {
         problems.push(
             "robot.legs",
-            format!("need exactly 2 legs (left, right), found {}", config.robot.legs.len()),
+            format!(
+                "need exactly 2 legs (left, right), found {}",
+                config.robot.legs.len()
+            ),
         );
         return None;
     }
@@ -164,7 +171,10 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
     if c.joints.stance_rad.len() != LEG_JOINTS {
         p.push(
             "joints.stance_rad",
-            format!("need {LEG_JOINTS} angles, found {}", c.joints.stance_rad.len()),
+            format!(
+                "need {LEG_JOINTS} angles, found {}",
+                c.joints.stance_rad.len()
+            ),
         );
     } else if let Some(m) = model {
         for leg in 0..2 {
@@ -174,7 +184,10 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
                 if !(lo..=hi).contains(q) {
                     p.push(
                         format!("joints.stance_rad[{j}]"),
-                        format!("{q} rad is outside {}'s limits [{lo}, {hi}]", m.joint_names()[k]),
+                        format!(
+                            "{q} rad is outside {}'s limits [{lo}, {hi}]",
+                            m.joint_names()[k]
+                        ),
                     );
                 }
             }
@@ -197,7 +210,10 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
     if jd.q_s_rad >= jd.q_i_rad {
         p.push(
             "joint_limit_damper.q_s_rad",
-            format!("q_s = {} rad must be below q_i = {} rad", jd.q_s_rad, jd.q_i_rad),
+            format!(
+                "q_s = {} rad must be below q_i = {} rad",
+                jd.q_s_rad, jd.q_i_rad
+            ),
         );
     }
     for (i, k) in c.cartesian.k_cart_1_s.iter().enumerate() {
@@ -245,8 +261,16 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
     let sv = &c.service;
     p.positive("service.stale_after_s", sv.stale_after_s);
     p.positive("service.gait_stale_after_s", sv.gait_stale_after_s);
-    p.positive("service.obstacles_stale_after_s", sv.obstacles_stale_after_s);
-    p.range("service.joint_range_margin_rad", sv.joint_range_margin_rad, Some(0.0), None);
+    p.positive(
+        "service.obstacles_stale_after_s",
+        sv.obstacles_stale_after_s,
+    );
+    p.range(
+        "service.joint_range_margin_rad",
+        sv.joint_range_margin_rad,
+        Some(0.0),
+        None,
+    );
     if !(0..=99).contains(&sv.fifo_priority) {
         p.push("service.fifo_priority", "must be 0 (off) or 1..=99");
     }
@@ -276,12 +300,18 @@ fn check_segments(c: &ControllerConfig, model: &RobotModel, p: &mut Problems) {
                         p.push(key("link"), format!("`{}` is not on the {leg} leg", s.link));
                     }
                 } else {
-                    p.push(key("link"), format!("`{}` is not a link of either leg chain in the URDF", s.link));
+                    p.push(
+                        key("link"),
+                        format!("`{}` is not a link of either leg chain in the URDF", s.link),
+                    );
                 }
             }
             _ => p.push(
                 key("name"),
-                format!("`{}` must be <leg>_<part> with leg in {legs:?} and part in {SEGMENT_PARTS:?}", s.name),
+                format!(
+                    "`{}` must be <leg>_<part> with leg in {legs:?} and part in {SEGMENT_PARTS:?}",
+                    s.name
+                ),
             ),
         }
         check_shape(s, &key, p);
@@ -297,7 +327,10 @@ fn check_segments(c: &ControllerConfig, model: &RobotModel, p: &mut Problems) {
     for (i, [a, b]) in c.collision.pairs.iter().enumerate() {
         for (j, n) in [a, b].into_iter().enumerate() {
             if !c.segments.iter().any(|s| &s.name == n) {
-                p.push(format!("collision.pairs[{i}][{j}]"), format!("unknown segment `{n}`"));
+                p.push(
+                    format!("collision.pairs[{i}][{j}]"),
+                    format!("unknown segment `{n}`"),
+                );
             }
         }
         let leg_of = |n: &str| n.split_once('_').map(|(l, _)| l.to_string());
@@ -318,9 +351,15 @@ fn check_segments(c: &ControllerConfig, model: &RobotModel, p: &mut Problems) {
     }
 }
 
+/// `(key, present)` pairs: which optional shape keys a segment kind needs or forbids.
+type KeyPresence<'a> = &'a [(&'a str, bool)];
+
 fn check_shape(s: &SegmentSection, key: &dyn Fn(&str) -> String, p: &mut Problems) {
     if !s.radius_m.is_finite() || s.radius_m < 0.0 {
-        p.push(key("radius_m"), format!("{} m: a radius must be finite and ≥ 0", s.radius_m));
+        p.push(
+            key("radius_m"),
+            format!("{} m: a radius must be finite and ≥ 0", s.radius_m),
+        );
     }
     let finite = |k: &str, v: &Option<[f64; 3]>, p: &mut Problems| {
         if let Some(v) = v {
@@ -329,20 +368,34 @@ fn check_shape(s: &SegmentSection, key: &dyn Fn(&str) -> String, p: &mut Problem
             }
         }
     };
-    for (k, v) in [("a_m", &s.a_m), ("b_m", &s.b_m), ("center_m", &s.center_m), ("half_extents_m", &s.half_extents_m)] {
+    for (k, v) in [
+        ("a_m", &s.a_m),
+        ("b_m", &s.b_m),
+        ("center_m", &s.center_m),
+        ("half_extents_m", &s.half_extents_m),
+    ] {
         finite(k, v, p);
     }
-    let (needs, forbids): (&[(&str, bool)], &[(&str, bool)]) = match s.kind.as_str() {
+    let (needs, forbids): (KeyPresence, KeyPresence) = match s.kind.as_str() {
         "capsule" => (
             &[("a_m", s.a_m.is_some()), ("b_m", s.b_m.is_some())],
-            &[("center_m", s.center_m.is_some()), ("half_extents_m", s.half_extents_m.is_some())],
+            &[
+                ("center_m", s.center_m.is_some()),
+                ("half_extents_m", s.half_extents_m.is_some()),
+            ],
         ),
         "round_box" => (
-            &[("center_m", s.center_m.is_some()), ("half_extents_m", s.half_extents_m.is_some())],
+            &[
+                ("center_m", s.center_m.is_some()),
+                ("half_extents_m", s.half_extents_m.is_some()),
+            ],
             &[("a_m", s.a_m.is_some()), ("b_m", s.b_m.is_some())],
         ),
         other => {
-            p.push(key("kind"), format!("`{other}` is not `capsule` or `round_box`"));
+            p.push(
+                key("kind"),
+                format!("`{other}` is not `capsule` or `round_box`"),
+            );
             return;
         }
     };

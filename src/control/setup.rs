@@ -93,7 +93,8 @@ impl ControllerModel {
                 segment: s.name.clone(),
                 reason,
             };
-            let (leg_name, part_name) = s.name.split_once('_').ok_or_else(|| bad("no leg".into()))?;
+            let (leg_name, part_name) =
+                s.name.split_once('_').ok_or_else(|| bad("no leg".into()))?;
             let leg = c
                 .robot
                 .legs
@@ -104,7 +105,9 @@ impl ControllerModel {
                 .iter()
                 .position(|p| *p == part_name)
                 .ok_or_else(|| bad("unknown part".into()))?;
-            let link = robot.link_id(&s.link).ok_or_else(|| bad("unknown link".into()))?;
+            let link = robot
+                .link_id(&s.link)
+                .ok_or_else(|| bad("unknown link".into()))?;
             let volume = CollisionVolume::new(&shape_of(s)).map_err(|e| bad(e.to_string()))?;
             segment_index[leg][part] = segments.len();
             segments.push(Segment {

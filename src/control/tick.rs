@@ -12,8 +12,7 @@ use super::setup::{ControllerModel, RowKind};
 use super::workspace::TickWorkspace;
 use crate::collision::{pair_geometry_to, velocity_damper_rhs};
 use crate::model::{
-    forward_kinematics, manipulability_gradient_to, point_jacobian_to, sole_jacobians,
-    JointVector,
+    forward_kinematics, manipulability_gradient_to, point_jacobian_to, sole_jacobians, JointVector,
 };
 use crate::qp::bounds::joint_bounds_to;
 use crate::qp::tasks::{cartesian_reference, joint_task_target, objective_to, Twist};
@@ -151,7 +150,12 @@ pub fn assemble(
 }
 
 /// Steps 5-7: solve, integrate, ė (eq 11) and the landing modification (eq 31).
-pub fn solve(model: &ControllerModel, ws: &mut TickWorkspace, assembled: &Assembled, out: &mut TickOutput) {
+pub fn solve(
+    model: &ControllerModel,
+    ws: &mut TickWorkspace,
+    assembled: &Assembled,
+    out: &mut TickOutput,
+) {
     let (gait, q, mut faults) = (&assembled.gait, &assembled.q_rad, assembled.faults);
     let jacobians = [*ws.kin.sole_jacobian(0), *ws.kin.sole_jacobian(1)];
     let outcome = ws.solver.solve(&ws.problem, &mut ws.x);
@@ -215,8 +219,12 @@ fn gait_is_finite(g: &GaitInput) -> bool {
     };
     g.pelvis_t_sole_des.iter().all(iso_ok)
         && iso_ok(&g.world_t_support_sole)
-        && g.sole_twist_des.iter().all(|t| t.iter().all(|v| v.is_finite()))
-        && g.w_e.iter().all(|w| w.iter().all(|v| v.is_finite() && *v >= 0.0))
+        && g.sole_twist_des
+            .iter()
+            .all(|t| t.iter().all(|v| v.is_finite()))
+        && g.w_e
+            .iter()
+            .all(|w| w.iter().all(|v| v.is_finite() && *v >= 0.0))
         && g.swing_leg.is_none_or(|l| l < 2)
         && g.support_leg < 2
 }
@@ -238,7 +246,11 @@ fn collision_rows(
     let obstacle_leg = gait.and_then(|g| g.swing_leg.map(|s| (s, g)));
     if let Some((_, g)) = obstacle_leg {
         let sole_t_world = g.world_t_support_sole.inverse();
-        for (volume, obstacle) in ws.obstacle_volumes.iter_mut().zip(inputs.obstacles.as_slice()) {
+        for (volume, obstacle) in ws
+            .obstacle_volumes
+            .iter_mut()
+            .zip(inputs.obstacles.as_slice())
+        {
             let sole_t_box = sole_t_world * obstacle.world_t_box;
             if volume
                 .set_oriented_box(&sole_t_box, &obstacle.half_extents_m)
@@ -307,8 +319,20 @@ fn collision_rows(
             continue;
         };
         // nᵀ(J_p1 − J_p2) q̇ ≥ −ξ (d − d_s)/(d_i − d_s)   (eq 22, denominator as eq 21)
-        point_jacobian_to(&model.robot, &ws.kin, link_a, &ws.pair.p1_pelvis, &mut ws.jac_a);
-        point_jacobian_to(&model.robot, &ws.kin, link_b, &ws.pair.p2_pelvis, &mut ws.jac_b);
+        point_jacobian_to(
+            &model.robot,
+            &ws.kin,
+            link_a,
+            &ws.pair.p1_pelvis,
+            &mut ws.jac_a,
+        );
+        point_jacobian_to(
+            &model.robot,
+            &ws.kin,
+            link_b,
+            &ws.pair.p2_pelvis,
+            &mut ws.jac_b,
+        );
         let n: Vector3<f64> = ws.pair.normal_pelvis;
         let coefficients = n.transpose() * (ws.jac_a - ws.jac_b);
         let finite = coefficients.iter().all(|v| v.is_finite()) && rhs.is_finite();

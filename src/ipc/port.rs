@@ -21,9 +21,9 @@ use core::fmt::Debug;
 
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::prelude::{ipc, ZeroCopySend};
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
-use iceoryx2::port::update_connections::UpdateConnections as _;
 use iceoryx2::service::port_factory::PortFactory as _;
 
 use super::channel::ChannelSpec;

@@ -145,8 +145,14 @@ mod tests {
 
     #[test]
     fn reference_adds_the_feedback_term() {
-        let des = Isometry3::from_parts(Translation3::new(0.1, 0.0, -0.4), UnitQuaternion::identity());
-        let fk = Isometry3::from_parts(Translation3::new(0.0, 0.0, -0.4), UnitQuaternion::identity());
+        let des = Isometry3::from_parts(
+            Translation3::new(0.1, 0.0, -0.4),
+            UnitQuaternion::identity(),
+        );
+        let fk = Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, -0.4),
+            UnitQuaternion::identity(),
+        );
         let xd = cartesian_reference(&des, &Twist::zeros(), &fk, &[50.0; 6]);
         assert!((xd[0] - 5.0).abs() < 1e-12);
         assert!(xd.rows(1, 5).norm() < 1e-12);

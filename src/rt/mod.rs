@@ -43,5 +43,7 @@ pub use clock::{age_ns, monotonic_ns, signed_difference_ns, sleep_until_ns, NS_P
 pub use deadline::{DeadlineAccounting, DeadlineSummary, TickRecord};
 pub use report::{PreviousState, RtReport, RtWarning};
 pub use setup::{current_scheduling, enter_rt, leave_rt, RtConfig, DEFAULT_PREFAULT_STACK_BYTES};
-pub use shutdown::{install_shutdown_handler, request_shutdown, send_terminate, shutdown_requested};
+pub use shutdown::{
+    install_shutdown_handler, request_shutdown, send_terminate, shutdown_requested,
+};
 pub use timer::{PeriodicTimer, TickTiming};

@@ -27,10 +27,7 @@ pub fn gait_input_from_sample(sample: &GaitSample) -> GaitInput {
         support_leg: support_leg(sample),
         pelvis_t_sole_des: sample.pelvis_T_sole_des,
         sole_twist_des: sample.pelvis_twist_sole_des,
-        w_e: [
-            Twist::from_fn(|i, _| w[i]),
-            Twist::from_fn(|i, _| w[6 + i]),
-        ],
+        w_e: [Twist::from_fn(|i, _| w[i]), Twist::from_fn(|i, _| w[6 + i])],
         world_t_support_sole: sample.world_T_support_sole,
         step_index: u32::try_from(sample.step_index).unwrap_or(u32::MAX),
         landing_modification_armed: sample.landing_modification_armed,

@@ -177,14 +177,14 @@ pub(crate) fn compute_metrics(run: &ScenarioRun, spec: &ScenarioSpec) -> Metrics
     let mut share = SolverShare::default();
     let mut faults = crate::control::FaultFlags::NONE;
     for r in recs {
-        for leg in 0..2 {
-            for d in 0..3 {
+        for (leg, (track_leg, rot_leg)) in track.iter_mut().zip(rot.iter_mut()).enumerate() {
+            for (d, track_d) in track_leg.iter_mut().enumerate() {
                 if r.w_e[6 * leg + d] >= default_w * 0.999 {
                     let e = (r.sole_ref_m[leg][d] - r.sole_m[leg][d]).abs();
-                    track[leg][d] = track[leg][d].max(e);
+                    *track_d = track_d.max(e);
                 }
             }
-            rot[leg] = rot[leg].max(r.sole_rotation_error_rad[leg]);
+            *rot_leg = rot_leg.max(r.sole_rotation_error_rad[leg]);
         }
         hip = hip.max(r.pelvis_m[2] - r.pelvis_ref_m[2]);
         if let Some(s) = r.swing_leg {

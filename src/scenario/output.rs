@@ -9,7 +9,9 @@ use super::runner::ScenarioRun;
 /// The CSV text of a run: one row per tick, world frame, SI units.
 pub fn csv_text(run: &ScenarioRun) -> String {
     let mut s = String::new();
-    let mut head: Vec<String> = ["time_s", "step", "support", "swing_leg"].map(String::from).to_vec();
+    let mut head: Vec<String> = ["time_s", "step", "support", "swing_leg"]
+        .map(String::from)
+        .to_vec();
     head.extend((0..12).map(|i| format!("q{i}_rad")));
     for who in ["left_ref", "right_ref", "left", "right", "hip_ref", "hip"] {
         head.extend(["x", "y", "z"].map(|a| format!("{who}_{a}_m")));
@@ -49,7 +51,14 @@ pub fn csv_text(run: &ScenarioRun) -> String {
             r.swing_leg.map_or("-".into(), |l| l.to_string()),
         ];
         f.extend(r.q_rad.iter().map(|v| v.to_string()));
-        for p in [r.sole_ref_m[0], r.sole_ref_m[1], r.sole_m[0], r.sole_m[1], r.pelvis_ref_m, r.pelvis_m] {
+        for p in [
+            r.sole_ref_m[0],
+            r.sole_ref_m[1],
+            r.sole_m[0],
+            r.sole_m[1],
+            r.pelvis_ref_m,
+            r.pelvis_m,
+        ] {
             f.extend(p.iter().map(|v| v.to_string()));
         }
         f.extend(

@@ -110,7 +110,10 @@ pub fn run_scenario(
             input_faults: Default::default(),
         };
         if options.record_inputs {
-            recorded.push(RecordedInputs { q_rad: q, gait: input });
+            recorded.push(RecordedInputs {
+                q_rad: q,
+                gait: input,
+            });
         }
         let started = Instant::now();
         tick(model, &mut ws, &inputs, &mut out);
@@ -121,7 +124,10 @@ pub fn run_scenario(
         if out.landing_active {
             let step = out.landing_step_index;
             let d = landing.increment(step, out.landing_shift_xy_m);
-            if gait.apply_landing_update(step as usize, &Vector2::new(d[0], d[1])).is_ok() {
+            if gait
+                .apply_landing_update(step as usize, &Vector2::new(d[0], d[1]))
+                .is_ok()
+            {
                 landing.applied(step, out.landing_shift_xy_m);
             }
         }

@@ -212,11 +212,10 @@ impl ControlService {
             ] {
                 let _ = ok;
             }
-            let now = rt::monotonic_ns();
             let ranges = &self.ranges;
-            let s = self.sensors.poll(now, |m| m.validate(ranges));
-            let g = self.gait.poll(now, |m| m.validate());
-            let _ = self.obstacles.poll(now, |m| m.validate());
+            let (s, _) = self.sensors.poll(|m| m.validate(ranges));
+            let (g, now) = self.gait.poll(|m| m.validate());
+            let _ = self.obstacles.poll(|m| m.validate());
             if (s.fresh && g.fresh) || now >= deadline || stop.load(Ordering::Relaxed) {
                 return s.fresh && g.fresh;
             }
@@ -280,15 +279,14 @@ impl ControlService {
 
     /// One tick of I/O around the pure tick. Returns whether Clarabel was called.
     fn step(&mut self, timing: &TickTiming) -> bool {
-        let now = rt::monotonic_ns();
         let mut faults = FaultFlags::NONE;
         if self.last_deadline_missed {
             faults |= FaultFlags::DEADLINE_MISS;
         }
         let ranges = &self.ranges;
-        let s = self.sensors.poll(now, |m| m.validate(ranges));
-        let g = self.gait.poll(now, |m| m.validate());
-        let o = self.obstacles.poll(now, |m| m.validate());
+        let (s, t_sensor) = self.sensors.poll(|m| m.validate(ranges));
+        let (g, t_gait) = self.gait.poll(|m| m.validate());
+        let (o, now) = self.obstacles.poll(|m| m.validate());
         for (rejected, flag) in [
             (s.rejected, FaultFlags::SENSOR_REJECTED),
             (g.rejected, FaultFlags::GAIT_REJECTED),
@@ -355,8 +353,8 @@ impl ControlService {
             self.landing_port.send(self.epoch, timing.wake_ns, &mut self.landing);
         }
         let t = &mut self.telemetry;
-        t.sensor_age_ns = self.sensors.age_ns(now);
-        t.gait_age_ns = self.gait.age_ns(now);
+        t.sensor_age_ns = self.sensors.age_ns(t_sensor);
+        t.gait_age_ns = self.gait.age_ns(t_gait);
         t.obstacles_age_ns = self.obstacles.age_ns(now);
         reached_clarabel
     }

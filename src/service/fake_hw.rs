@@ -37,7 +37,7 @@ pub struct FakeHwOptions {
 }
 
 /// What the fake HAL did.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct FakeHwSummary {
     pub published: u64,
     pub targets_received: u64,

@@ -41,15 +41,15 @@ impl<T: IpcPayload + WireMessage> InputChannel<T> {
     }
 
     /// Takes the newest sample if there is one, validates it with `validate`, and
-    /// reports whether the kept sample is fresh at `now_ns`.
-    pub fn poll(
-        &mut self,
-        now_ns: u64,
-        validate: impl Fn(&T) -> Result<(), RejectReason>,
-    ) -> PollResult {
+    /// reports whether the kept sample is fresh. Returns the clock reading used:
+    /// it is taken after the receive, so a sample published a moment ago is never
+    /// mistaken for one from the future.
+    pub fn poll(&mut self, validate: impl Fn(&T) -> Result<(), RejectReason>) -> (PollResult, u64) {
         let mut result = PollResult::default();
         // A receive error (a peer's shared memory unreachable) counts as no sample.
-        if let Ok(true) = self.subscriber.receive_latest(&mut self.incoming) {
+        let received = matches!(self.subscriber.receive_latest(&mut self.incoming), Ok(true));
+        let now_ns = crate::rt::monotonic_ns();
+        if received {
             let checked = validate(&self.incoming)
                 .and_then(|()| self.incoming.header().check_fresh(now_ns, self.max_age_ns))
                 .and_then(|()| self.tracker.accept(self.incoming.header()));
@@ -71,7 +71,7 @@ impl<T: IpcPayload + WireMessage> InputChannel<T> {
             });
             self.have = false;
         }
-        result
+        (result, now_ns)
     }
 
     /// Connects to the publishers present now (allocates: call before the loop).

@@ -123,14 +123,27 @@ mod tests {
     use nalgebra::{Translation3, UnitQuaternion};
 
     fn model() -> RobotModel {
-        load_controller_config(&default_config_path()).unwrap().model
+        load_controller_config(&default_config_path())
+            .unwrap()
+            .model
     }
 
     #[test]
     fn anchored_sole_stays_put_while_the_joints_move() {
         let m = model();
-        let anchor = Isometry3::from_parts(Translation3::new(0.3, 0.07, 0.0), UnitQuaternion::identity());
-        let mut plant = KinematicPlant::new(&m, JointVector::zeros(), 0, anchor, PlantSettings { tracking: Tracking::Perfect });
+        let anchor = Isometry3::from_parts(
+            Translation3::new(0.3, 0.07, 0.0),
+            UnitQuaternion::identity(),
+        );
+        let mut plant = KinematicPlant::new(
+            &m,
+            JointVector::zeros(),
+            0,
+            anchor,
+            PlantSettings {
+                tracking: Tracking::Perfect,
+            },
+        );
         let mut q = JointVector::zeros();
         q[0] = -0.3;
         q[3] = 0.6;
@@ -147,7 +160,15 @@ mod tests {
         let mut q = JointVector::zeros();
         q[6] = -0.2;
         q[9] = 0.4;
-        let mut plant = KinematicPlant::new(&m, q, 0, Isometry3::identity(), PlantSettings { tracking: Tracking::Perfect });
+        let mut plant = KinematicPlant::new(
+            &m,
+            q,
+            0,
+            Isometry3::identity(),
+            PlantSettings {
+                tracking: Tracking::Perfect,
+            },
+        );
         let before = plant.world_t_pelvis();
         plant.set_anchor_leg(1);
         let after = plant.world_t_pelvis();
@@ -157,8 +178,15 @@ mod tests {
     #[test]
     fn lag_approaches_the_target_without_overshoot() {
         let m = model();
-        let mut plant = KinematicPlant::new(&m, JointVector::zeros(), 0, Isometry3::identity(),
-            PlantSettings { tracking: Tracking::FirstOrderLag { tau_s: 0.02 } });
+        let mut plant = KinematicPlant::new(
+            &m,
+            JointVector::zeros(),
+            0,
+            Isometry3::identity(),
+            PlantSettings {
+                tracking: Tracking::FirstOrderLag { tau_s: 0.02 },
+            },
+        );
         let target = JointVector::repeat(0.1);
         let mut last = 0.0;
         for _ in 0..100 {

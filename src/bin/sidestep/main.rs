@@ -100,6 +100,9 @@ enum Command {
         /// Every Nth snapshot carries an old sequence number.
         #[arg(long, default_value_t = 0)]
         backwards_every: u64,
+        /// Write the exit summary as JSON here.
+        #[arg(long)]
+        summary: Option<PathBuf>,
     },
     /// Read telemetry; write .hgrm dumps, a JSON summary and a latency plot.
     Monitor {
@@ -174,7 +177,7 @@ fn main() -> ExitCode {
             })
         }
         Command::Gait { scenario, prefix, linger_s } => service_cmd::gait(&scenario, &prefix, linger_s),
-        Command::FakeHw { config, prefix, lag_ms, samples, nan_every, wrong_version_every, backwards_every } => {
+        Command::FakeHw { config, prefix, lag_ms, samples, nan_every, wrong_version_every, backwards_every, summary } => {
             service_cmd::fake_hw(service_cmd::FakeHwArgs {
                 config,
                 prefix,
@@ -183,6 +186,7 @@ fn main() -> ExitCode {
                 nan_every,
                 wrong_version_every,
                 backwards_every,
+                summary,
             })
         }
         Command::Monitor { prefix, out, dump_every_s } => service_cmd::monitor(&prefix, &out, dump_every_s),

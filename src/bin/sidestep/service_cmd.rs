@@ -89,6 +89,7 @@ pub struct FakeHwArgs {
     pub nan_every: u64,
     pub wrong_version_every: u64,
     pub backwards_every: u64,
+    pub summary: Option<PathBuf>,
 }
 
 pub fn fake_hw(a: FakeHwArgs) -> Result<(), String> {
@@ -111,6 +112,10 @@ pub fn fake_hw(a: FakeHwArgs) -> Result<(), String> {
         max_samples: a.samples,
     };
     let s = run_fake_hw(&model, &options, stop)?;
+    if let Some(path) = a.summary {
+        let json = serde_json::to_string_pretty(&s).map_err(|e| e.to_string())?;
+        std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     eprintln!(
         "sidestep fake-hw: {} snapshots ({} NaN, {} wrong version, {} backwards), {} targets taken, {} refused",
         s.published, s.nan_sent, s.wrong_version_sent, s.backwards_sent, s.targets_received, s.targets_rejected
@@ -143,6 +148,12 @@ pub fn monitor(prefix: &str, out: &std::path::Path, dump_every_s: f64) -> Result
     sidestep::ipc::iceoryx2_log_errors_only();
     let stop = install_shutdown_handler();
     let report = sidestep::telemetry::run_monitor(prefix, out, dump_every_s, stop)?;
-    eprintln!("sidestep monitor: {report:?}");
+    eprintln!(
+        "sidestep monitor: {} samples, {} gaps, {} dumps written to {}",
+        report.summary.samples.recorded,
+        report.summary.samples.gaps,
+        report.dumps,
+        out.display()
+    );
     Ok(())
 }
