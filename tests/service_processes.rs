@@ -43,7 +43,10 @@ impl Proc {
             if let Some(s) = self.0.try_wait().unwrap() {
                 return s;
             }
-            assert!(t0.elapsed() < Duration::from_secs(10), "process ignored SIGTERM");
+            assert!(
+                t0.elapsed() < Duration::from_secs(10),
+                "process ignored SIGTERM"
+            );
             std::thread::sleep(Duration::from_millis(10));
         }
     }
@@ -70,7 +73,14 @@ fn demo_runs_the_cross_legged_scenario_over_shared_memory() {
     let out = out_dir("demo");
     let p = prefix("demo");
     let status = Command::new(EXE)
-        .args(["demo", "--scenario", "cross_legged", "--prefix", &p, "--out"])
+        .args([
+            "demo",
+            "--scenario",
+            "cross_legged",
+            "--prefix",
+            &p,
+            "--out",
+        ])
         .arg(&out)
         .status()
         .unwrap();
@@ -83,13 +93,23 @@ fn demo_runs_the_cross_legged_scenario_over_shared_memory() {
     // The scenario is 1661 gait ticks (8.3 s); the controller ran through it.
     assert!(ticks >= 1661, "only {ticks} control ticks");
     // A target every tick (the controller waits for a first snapshot before its first tick).
-    assert_eq!(control["targets_published"].as_u64(), Some(ticks), "{control}");
+    assert_eq!(
+        control["targets_published"].as_u64(),
+        Some(ticks),
+        "{control}"
+    );
     // The monitor saw every tick, and its counts agree with the controller's.
     assert_eq!(summary.samples.ticks_seen, ticks);
     assert_eq!(summary.samples.gaps, 0);
     assert!(summary.deadline.consistent, "{:?}", summary.deadline);
-    assert_eq!(Some(summary.deadline.misses_reported), control["deadline_misses"].as_u64());
-    assert_eq!(Some(summary.deadline.missed_cycles), control["missed_cycles"].as_u64());
+    assert_eq!(
+        Some(summary.deadline.misses_reported),
+        control["deadline_misses"].as_u64()
+    );
+    assert_eq!(
+        Some(summary.deadline.missed_cycles),
+        control["missed_cycles"].as_u64()
+    );
     // The legs never came closer than d_s − 1 mm.
     let min = summary.min_distance_m.expect("distances reported");
     assert!(min >= 0.010 - 1e-3, "min pair distance {min} m");
@@ -98,12 +118,18 @@ fn demo_runs_the_cross_legged_scenario_over_shared_memory() {
         let text = std::fs::read_to_string(out.join(format!("{name}.hgrm"))).unwrap();
         let rows = parse_hgrm(&text).unwrap();
         assert_eq!(rows.last().unwrap().2, ticks, "{name}");
-        assert!(rows.windows(2).all(|w| w[0].0 <= w[1].0 && w[0].1 <= w[1].1));
+        assert!(rows
+            .windows(2)
+            .all(|w| w[0].0 <= w[1].0 && w[0].1 <= w[1].1));
     }
     assert!(out.join("latency.svg").is_file());
     // Nothing of the run is left in shared memory.
     let leftovers: Vec<_> = std::fs::read_dir("/dev/shm")
-        .map(|d| d.flatten().filter(|e| e.file_name().to_string_lossy().contains(&p)).collect())
+        .map(|d| {
+            d.flatten()
+                .filter(|e| e.file_name().to_string_lossy().contains(&p))
+                .collect()
+        })
         .unwrap_or_default();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
@@ -119,7 +145,11 @@ impl TelemetryReader {
     fn new(prefix: &str) -> Self {
         let node = IpcNode::new(prefix, "test_reader").unwrap();
         let sub = node.subscriber::<TelemetryV1>(&ipc::TELEMETRY).unwrap();
-        Self { _node: node, sub, sample: TelemetryV1::zeroed() }
+        Self {
+            _node: node,
+            sub,
+            sample: TelemetryV1::zeroed(),
+        }
     }
     /// Every sample that arrived within `wait`, oldest first.
     fn collect(&mut self, wait: Duration) -> Vec<TelemetryV1> {
@@ -140,12 +170,24 @@ const STALE_AFTER_NS: i64 = 20_000_000; // config/coman.toml service.stale_after
 #[test]
 fn a_dead_hal_makes_the_controller_hold_and_a_restarted_one_resumes_control() {
     let p = prefix("stale");
-    let gait = Proc::start(&["gait", "--scenario", "cross_legged", "--prefix", &p, "--linger-s", "60"]);
+    let gait = Proc::start(&[
+        "gait",
+        "--scenario",
+        "cross_legged",
+        "--prefix",
+        &p,
+        "--linger-s",
+        "60",
+    ]);
     let hw = Proc::start(&["fake-hw", "--prefix", &p]);
     let mut reader = TelemetryReader::new(&p);
     let control = Proc::start(&["control", "--prefix", &p]);
     let before = reader.collect(Duration::from_millis(1500));
-    assert!(before.len() > 100, "controller published {} samples", before.len());
+    assert!(
+        before.len() > 100,
+        "controller published {} samples",
+        before.len()
+    );
     let controlling = |t: &TelemetryV1| !FaultFlags(t.fault_flags).contains(FaultFlags::HOLD);
     assert!(before.iter().filter(|t| controlling(t)).count() > 100);
 
@@ -155,13 +197,30 @@ fn a_dead_hal_makes_the_controller_hold_and_a_restarted_one_resumes_control() {
     for t in before.iter().chain(&during) {
         let f = FaultFlags(t.fault_flags);
         if !f.contains(FaultFlags::STALE_SENSOR) {
-            assert!(t.sensor_age_ns <= STALE_AFTER_NS, "tick {} used a {} ns old snapshot", t.tick, t.sensor_age_ns);
+            assert!(
+                t.sensor_age_ns <= STALE_AFTER_NS,
+                "tick {} used a {} ns old snapshot",
+                t.tick,
+                t.sensor_age_ns
+            );
         }
     }
-    let stale: Vec<_> = during.iter().filter(|t| FaultFlags(t.fault_flags).contains(FaultFlags::STALE_SENSOR)).collect();
-    assert!(stale.len() > 50, "only {} stale ticks after the HAL died", stale.len());
-    assert!(stale.iter().all(|t| FaultFlags(t.fault_flags).contains(FaultFlags::HOLD)));
-    assert!(during.last().map(|t| FaultFlags(t.fault_flags).contains(FaultFlags::STALE_SENSOR)).unwrap());
+    let stale: Vec<_> = during
+        .iter()
+        .filter(|t| FaultFlags(t.fault_flags).contains(FaultFlags::STALE_SENSOR))
+        .collect();
+    assert!(
+        stale.len() > 50,
+        "only {} stale ticks after the HAL died",
+        stale.len()
+    );
+    assert!(stale
+        .iter()
+        .all(|t| FaultFlags(t.fault_flags).contains(FaultFlags::HOLD)));
+    assert!(during
+        .last()
+        .map(|t| FaultFlags(t.fault_flags).contains(FaultFlags::STALE_SENSOR))
+        .unwrap());
 
     let hw2 = Proc::start(&["fake-hw", "--prefix", &p]);
     let after = reader.collect(Duration::from_millis(1500));
@@ -177,14 +236,37 @@ fn a_dead_hal_makes_the_controller_hold_and_a_restarted_one_resumes_control() {
 fn bad_samples_are_rejected_and_counted_and_no_target_carries_a_nan() {
     let p = prefix("faults");
     let out = out_dir("faults");
-    let gait = Proc::start(&["gait", "--scenario", "cross_legged", "--prefix", &p, "--linger-s", "60"]);
+    let gait = Proc::start(&[
+        "gait",
+        "--scenario",
+        "cross_legged",
+        "--prefix",
+        &p,
+        "--linger-s",
+        "60",
+    ]);
     let hw_summary = out.join("hw.json");
     let hw = Proc::start(&[
-        "fake-hw", "--prefix", &p, "--nan-every", "7", "--wrong-version-every", "11", "--backwards-every", "13",
-        "--summary", hw_summary.to_str().unwrap(),
+        "fake-hw",
+        "--prefix",
+        &p,
+        "--nan-every",
+        "7",
+        "--wrong-version-every",
+        "11",
+        "--backwards-every",
+        "13",
+        "--summary",
+        hw_summary.to_str().unwrap(),
     ]);
     let control_summary = out.join("control.json");
-    let control = Proc::start(&["control", "--prefix", &p, "--summary", control_summary.to_str().unwrap()]);
+    let control = Proc::start(&[
+        "control",
+        "--prefix",
+        &p,
+        "--summary",
+        control_summary.to_str().unwrap(),
+    ]);
     std::thread::sleep(Duration::from_secs(3));
     assert!(control.terminate().success());
     assert!(hw.terminate().success());
@@ -196,10 +278,22 @@ fn bad_samples_are_rejected_and_counted_and_no_target_carries_a_nan() {
     let got = |k: &str| rejects[k].as_u64().unwrap();
     // The controller polls every 5 ms on its own clock, so it may miss a sample the HAL
     // sent; it must never take a bad one. Each kind was sent dozens of times.
-    assert!(sent("nan_sent") > 30 && sent("wrong_version_sent") > 20 && sent("backwards_sent") > 15, "{h}");
-    assert!(got("non_finite") > 0 && got("non_finite") <= sent("nan_sent"), "{c}");
-    assert!(got("wrong_version") > 0 && got("wrong_version") <= sent("wrong_version_sent"), "{c}");
-    assert!(got("sequence") > 0 && got("sequence") <= sent("backwards_sent"), "{c}");
+    assert!(
+        sent("nan_sent") > 30 && sent("wrong_version_sent") > 20 && sent("backwards_sent") > 15,
+        "{h}"
+    );
+    assert!(
+        got("non_finite") > 0 && got("non_finite") <= sent("nan_sent"),
+        "{c}"
+    );
+    assert!(
+        got("wrong_version") > 0 && got("wrong_version") <= sent("wrong_version_sent"),
+        "{c}"
+    );
+    assert!(
+        got("sequence") > 0 && got("sequence") <= sent("backwards_sent"),
+        "{c}"
+    );
     // Rejected samples were treated as missing, never as data: control went on.
     assert!(c["targets_published"].as_u64().unwrap() > 300, "{c}");
     // The HAL validates every target it takes: none was refused (no NaN, in range).

@@ -103,7 +103,8 @@ struct Stamped<T: ipc::IpcPayload> {
 impl<T: ipc::IpcPayload + crate::msg::WireMessage> Stamped<T> {
     fn send(&mut self, epoch: u64, source_ns: u64, sample: &mut T) {
         self.sequence += 1;
-        *sample.header_mut() = MessageHeader::new(self.sequence, epoch, source_ns, rt::monotonic_ns());
+        *sample.header_mut() =
+            MessageHeader::new(self.sequence, epoch, source_ns, rt::monotonic_ns());
         // A failed send (no shared memory left) is not retried: the next tick sends anew.
         let _ = self.port.publish(sample);
     }
@@ -149,19 +150,45 @@ impl ControlService {
         let node = IpcNode::new(&options.prefix, "sidestep_control").map_err(|e| e.to_string())?;
         let svc = &loaded.config.service;
         let e = |e: ipc::IpcError| e.to_string();
-        let sensors = InputChannel::new(node.subscriber(&ipc::SENSORS).map_err(e)?, SensorSnapshotV1::zeroed(), secs_to_ns(svc.stale_after_s));
-        let gait = InputChannel::new(node.subscriber(&ipc::GAIT_REF).map_err(e)?, GaitReferenceV1::zeroed(), secs_to_ns(svc.gait_stale_after_s));
-        let obstacles = InputChannel::new(node.subscriber(&ipc::OBSTACLES).map_err(e)?, ObstaclesV1::zeroed(), secs_to_ns(svc.obstacles_stale_after_s));
-        let targets_port = Stamped { port: node.publisher(&ipc::JOINT_TARGETS).map_err(e)?, sequence: 0 };
-        let landing_port = Stamped { port: node.publisher(&ipc::LANDING).map_err(e)?, sequence: 0 };
-        let telemetry_port = Stamped { port: node.publisher(&ipc::TELEMETRY).map_err(e)?, sequence: 0 };
+        let sensors = InputChannel::new(
+            node.subscriber(&ipc::SENSORS).map_err(e)?,
+            SensorSnapshotV1::zeroed(),
+            secs_to_ns(svc.stale_after_s),
+        );
+        let gait = InputChannel::new(
+            node.subscriber(&ipc::GAIT_REF).map_err(e)?,
+            GaitReferenceV1::zeroed(),
+            secs_to_ns(svc.gait_stale_after_s),
+        );
+        let obstacles = InputChannel::new(
+            node.subscriber(&ipc::OBSTACLES).map_err(e)?,
+            ObstaclesV1::zeroed(),
+            secs_to_ns(svc.obstacles_stale_after_s),
+        );
+        let targets_port = Stamped {
+            port: node.publisher(&ipc::JOINT_TARGETS).map_err(e)?,
+            sequence: 0,
+        };
+        let landing_port = Stamped {
+            port: node.publisher(&ipc::LANDING).map_err(e)?,
+            sequence: 0,
+        };
+        let telemetry_port = Stamped {
+            port: node.publisher(&ipc::TELEMETRY).map_err(e)?,
+            sequence: 0,
+        };
         let robot = &model.robot;
         let ranges = JointRanges::new(
             robot.lower_limits_rad().as_slice(),
             robot.upper_limits_rad().as_slice(),
             model.velocity_limit_rad_s.as_slice(),
         )
-        .and_then(|r| r.widened(model.joint_range_margin_rad, 10.0 * model.velocity_limit_rad_s.max()))
+        .and_then(|r| {
+            r.widened(
+                model.joint_range_margin_rad,
+                10.0 * model.velocity_limit_rad_s.max(),
+            )
+        })
         .map_err(|e| e.to_string())?;
         let mut telemetry = TelemetryV1::zeroed();
         telemetry.period_ns = options.period_ns;
@@ -312,7 +339,11 @@ impl ControlService {
             None
         };
         if o.fresh {
-            if !obstacle_set_from_msg(self.obstacles.sample(), self.model.max_obstacles, &mut self.obstacle_set) {
+            if !obstacle_set_from_msg(
+                self.obstacles.sample(),
+                self.model.max_obstacles,
+                &mut self.obstacle_set,
+            ) {
                 faults |= FaultFlags::OBSTACLES_TRUNCATED;
             }
         } else {
@@ -339,18 +370,36 @@ impl ControlService {
         if report.faults.contains(FaultFlags::HOLD) {
             sm.hold_ticks += 1;
         }
-        if report.faults.0 & (FaultFlags::QP_INFEASIBLE | FaultFlags::QP_NUMERICAL_ERROR | FaultFlags::QP_ITERATION_LIMIT).0 != 0 {
+        if report.faults.0
+            & (FaultFlags::QP_INFEASIBLE
+                | FaultFlags::QP_NUMERICAL_ERROR
+                | FaultFlags::QP_ITERATION_LIMIT)
+                .0
+            != 0
+        {
             sm.qp_failures += 1;
         }
         sm.min_distance_m = sm.min_distance_m.min(report.min_distance_m);
         // No target before the first valid snapshot: there is no pose to hold yet.
         if self.ever_measured {
-            targets_from_output(&self.out, timing.tick, self.sensors.header().sequence, &mut self.targets);
-            self.targets_port.send(self.epoch, timing.wake_ns, &mut self.targets);
+            targets_from_output(
+                &self.out,
+                timing.tick,
+                self.sensors.header().sequence,
+                &mut self.targets,
+            );
+            self.targets_port
+                .send(self.epoch, timing.wake_ns, &mut self.targets);
         }
         if self.out.landing_active {
-            landing_from_output(&self.out, self.gait_input.swing_leg.unwrap_or(0), timing.tick, &mut self.landing);
-            self.landing_port.send(self.epoch, timing.wake_ns, &mut self.landing);
+            landing_from_output(
+                &self.out,
+                self.gait_input.swing_leg.unwrap_or(0),
+                timing.tick,
+                &mut self.landing,
+            );
+            self.landing_port
+                .send(self.epoch, timing.wake_ns, &mut self.landing);
         }
         let t = &mut self.telemetry;
         t.sensor_age_ns = self.sensors.age_ns(t_sensor);
@@ -372,20 +421,31 @@ impl ControlService {
         t.fault_flags = report.faults.0;
         let held = report.faults.contains(FaultFlags::HOLD);
         t.solve_path = wire_solve_path(report.qp.path, held);
-        t.solver_status = wire_solver_status(report.qp.status, report.qp.path != SolvePath::Failed || report.qp.iterations > 0);
+        t.solver_status = wire_solver_status(
+            report.qp.status,
+            report.qp.path != SolvePath::Failed || report.qp.iterations > 0,
+        );
         t.solver_iterations = u16::try_from(report.qp.iterations).unwrap_or(u16::MAX);
         t.obstacle_count = u32::try_from(self.obstacle_set.len()).unwrap_or(0);
         t.min_distance_m = report.min_distance_m;
         let mut active = 0u64;
         for (i, slot) in t.pair_distance_m.iter_mut().enumerate() {
             let present = report.row_present.get(i).copied().unwrap_or(false);
-            *slot = if present { report.row_distance_m.get(i).copied().unwrap_or(0.0) } else { 0.0 };
+            *slot = if present {
+                report.row_distance_m.get(i).copied().unwrap_or(0.0)
+            } else {
+                0.0
+            };
             if report.row_active.get(i).copied().unwrap_or(false) && i < 64 {
                 active |= 1 << i;
             }
         }
         t.active_collision_rows = active;
-        let bits = |b: &[bool; 12]| b.iter().enumerate().fold(0u16, |acc, (i, x)| acc | (u16::from(*x) << i));
+        let bits = |b: &[bool; 12]| {
+            b.iter()
+                .enumerate()
+                .fold(0u16, |acc, (i, x)| acc | (u16::from(*x) << i))
+        };
         t.active_lower_bounds = bits(&report.bound_active_lower);
         t.active_upper_bounds = bits(&report.bound_active_upper);
         t.sensor_rejects = self.sensors.rejects;
@@ -398,6 +458,7 @@ impl ControlService {
         t.targets_published = self.targets_port.sequence;
         t.allocations_other_ticks = sm.allocations_other_ticks;
         t.allocations_clarabel_ticks = sm.allocations_clarabel_ticks;
-        self.telemetry_port.send(self.epoch, timing.wake_ns, &mut self.telemetry);
+        self.telemetry_port
+            .send(self.epoch, timing.wake_ns, &mut self.telemetry);
     }
 }

@@ -11,7 +11,9 @@ use crate::qp::tasks::Twist;
 use crate::qp::{QpStatus, SolvePath};
 
 fn iso(p: &[f64; 3], q_wxyz: &[f64; 4]) -> Isometry3<f64> {
-    let q = UnitQuaternion::from_quaternion(Quaternion::new(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]));
+    let q = UnitQuaternion::from_quaternion(Quaternion::new(
+        q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3],
+    ));
     Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), q)
 }
 
@@ -34,7 +36,12 @@ pub fn gait_reference_from_sample(s: &GaitSample, support_leg: usize, out: &mut 
         Support::Right => msg::Support::Right.as_u8(),
     };
     out.landing_modification_armed = u8::from(s.landing_modification_armed);
-    out.support_leg = if support_leg == 0 { msg::Leg::Left } else { msg::Leg::Right }.as_u8();
+    out.support_leg = if support_leg == 0 {
+        msg::Leg::Left
+    } else {
+        msg::Leg::Right
+    }
+    .as_u8();
     out.swing_progress = s.swing_progress.clamp(0.0, 1.0);
     out.time_s = s.time_s;
     for leg in 0..2 {
@@ -150,7 +157,10 @@ pub fn targets_from_output(o: &TickOutput, tick: u64, sensor_seq: u64, out: &mut
     out.fault_flags = o.report.faults.0;
     let held = o.report.faults.contains(crate::control::FaultFlags::HOLD);
     out.solve_path = wire_solve_path(o.report.qp.path, held);
-    out.solver_status = wire_solver_status(o.report.qp.status, o.report.qp.path != SolvePath::Failed || o.report.qp.iterations > 0);
+    out.solver_status = wire_solver_status(
+        o.report.qp.status,
+        o.report.qp.path != SolvePath::Failed || o.report.qp.iterations > 0,
+    );
     out.tick = tick;
     out.input_sensor_sequence = sensor_seq;
 }
@@ -158,7 +168,12 @@ pub fn targets_from_output(o: &TickOutput, tick: u64, sensor_seq: u64, out: &mut
 /// The landing modification of the tick (eq 31), when active.
 pub fn landing_from_output(o: &TickOutput, swing_leg: usize, tick: u64, out: &mut LandingUpdateV1) {
     out.step_index = o.landing_step_index;
-    out.swing_leg = if swing_leg == 0 { msg::Leg::Left } else { msg::Leg::Right }.as_u8();
+    out.swing_leg = if swing_leg == 0 {
+        msg::Leg::Left
+    } else {
+        msg::Leg::Right
+    }
+    .as_u8();
     out.active = u8::from(o.landing_active);
     out.world_shift_xy_m = o.landing_shift_xy_m;
     out.tick = tick;

@@ -54,7 +54,10 @@ pub struct DemoReport {
 }
 
 /// Runs the demo; `stop` (Ctrl-C) ends it early, still cleanly.
-pub fn run_demo(options: &DemoOptions, stop: &std::sync::atomic::AtomicBool) -> Result<DemoReport, String> {
+pub fn run_demo(
+    options: &DemoOptions,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<DemoReport, String> {
     use std::sync::atomic::Ordering;
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     std::fs::create_dir_all(&options.out).map_err(|e| e.to_string())?;
@@ -74,7 +77,14 @@ pub fn run_demo(options: &DemoOptions, stop: &std::sync::atomic::AtomicBool) -> 
     let mut control_args = vec!["control".to_string()];
     control_args.extend(prefix.clone());
     control_args.extend(config.clone());
-    control_args.extend(["--summary".into(), options.out.join("control_summary.json").display().to_string()]);
+    control_args.extend([
+        "--summary".into(),
+        options
+            .out
+            .join("control_summary.json")
+            .display()
+            .to_string(),
+    ]);
     control_args.extend(options.control_args.iter().cloned());
     let mut gait_args = vec!["gait".to_string()];
     gait_args.extend(prefix);

@@ -11,8 +11,8 @@ use crate::control::ControllerModel;
 use crate::ipc::{self, IpcNode};
 use crate::model::N_JOINTS;
 use crate::msg::{
-    self, fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, MessageHeader, SensorSnapshotV1,
-    FORMAT_VERSION,
+    self, fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, MessageHeader,
+    SensorSnapshotV1, FORMAT_VERSION,
 };
 use crate::rt::{self, PeriodicTimer};
 use crate::sim::{KinematicPlant, PlantSettings, Tracking};
@@ -48,29 +48,49 @@ pub struct FakeHwSummary {
 }
 
 /// Runs the fake HAL until `stop` (or `max_samples`).
-pub fn run_fake_hw(model: &ControllerModel, options: &FakeHwOptions, stop: &AtomicBool) -> Result<FakeHwSummary, String> {
+pub fn run_fake_hw(
+    model: &ControllerModel,
+    options: &FakeHwOptions,
+    stop: &AtomicBool,
+) -> Result<FakeHwSummary, String> {
     let e = |e: ipc::IpcError| e.to_string();
     let node = IpcNode::new(&options.prefix, "sidestep_fake_hw").map_err(e)?;
-    let mut sensor_port = node.publisher::<SensorSnapshotV1>(&ipc::SENSORS).map_err(e)?;
-    let mut targets_port = node.subscriber::<JointTargetsV1>(&ipc::JOINT_TARGETS).map_err(e)?;
-    let mut gait_port = node.subscriber::<GaitReferenceV1>(&ipc::GAIT_REF).map_err(e)?;
+    let mut sensor_port = node
+        .publisher::<SensorSnapshotV1>(&ipc::SENSORS)
+        .map_err(e)?;
+    let mut targets_port = node
+        .subscriber::<JointTargetsV1>(&ipc::JOINT_TARGETS)
+        .map_err(e)?;
+    let mut gait_port = node
+        .subscriber::<GaitReferenceV1>(&ipc::GAIT_REF)
+        .map_err(e)?;
     let robot = &model.robot;
     let ranges = JointRanges::new(
         robot.lower_limits_rad().as_slice(),
         robot.upper_limits_rad().as_slice(),
         model.velocity_limit_rad_s.as_slice(),
     )
-    .and_then(|r| r.widened(model.joint_range_margin_rad, 10.0 * model.velocity_limit_rad_s.max()))
+    .and_then(|r| {
+        r.widened(
+            model.joint_range_margin_rad,
+            10.0 * model.velocity_limit_rad_s.max(),
+        )
+    })
     .map_err(|e| e.to_string())?;
     let mut plant = KinematicPlant::new(
         robot,
         model.stance_rad,
         0,
         Isometry3::identity(),
-        PlantSettings { tracking: options.tracking },
+        PlantSettings {
+            tracking: options.tracking,
+        },
     );
-    let (mut snapshot, mut targets, mut gait) =
-        (SensorSnapshotV1::zeroed(), JointTargetsV1::zeroed(), GaitReferenceV1::zeroed());
+    let (mut snapshot, mut targets, mut gait) = (
+        SensorSnapshotV1::zeroed(),
+        JointTargetsV1::zeroed(),
+        GaitReferenceV1::zeroed(),
+    );
     let mut target_q = model.stance_rad;
     let mut target_seq = msg::SequenceTracker::new();
     let epoch = fresh_publisher_epoch();
@@ -83,7 +103,10 @@ pub fn run_fake_hw(model: &ControllerModel, options: &FakeHwOptions, stop: &Atom
     while !stop.load(Ordering::Relaxed) && summary.published < max {
         let timing = timer.wait_next();
         if let Ok(true) = targets_port.receive_latest(&mut targets) {
-            match targets.validate(&ranges).and_then(|()| target_seq.accept(&targets.header)) {
+            match targets
+                .validate(&ranges)
+                .and_then(|()| target_seq.accept(&targets.header))
+            {
                 Ok(()) => {
                     summary.targets_received += 1;
                     for (i, q) in targets.q_target_rad.iter().take(N_JOINTS).enumerate() {
@@ -109,8 +132,14 @@ pub fn run_fake_hw(model: &ControllerModel, options: &FakeHwOptions, stop: &Atom
         }
         let anchor = plant.anchor_leg();
         snapshot.foot_contact = [0, 1].map(|leg| {
-            let on = leg == anchor || msg::Support::from_u8(gait.support) == Some(msg::Support::Double);
-            if on { msg::Contact::Made } else { msg::Contact::None }.as_u8()
+            let on =
+                leg == anchor || msg::Support::from_u8(gait.support) == Some(msg::Support::Double);
+            if on {
+                msg::Contact::Made
+            } else {
+                msg::Contact::None
+            }
+            .as_u8()
         });
         let c = plant.world_t_pelvis().rotation.coords;
         snapshot.world_q_pelvis = [c.w, c.x, c.y, c.z];

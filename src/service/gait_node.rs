@@ -9,7 +9,10 @@ use nalgebra::Vector2;
 use super::convert::{gait_reference_from_sample, obstacles_msg_from};
 use crate::gait::{GaitGenerator, GaitSample, ScenarioSpec};
 use crate::ipc::{self, IpcNode};
-use crate::msg::{fresh_publisher_epoch, GaitReferenceV1, LandingUpdateV1, MessageHeader, ObstaclesV1, SequenceTracker};
+use crate::msg::{
+    fresh_publisher_epoch, GaitReferenceV1, LandingUpdateV1, MessageHeader, ObstaclesV1,
+    SequenceTracker,
+};
 use crate::rt::{self, PeriodicTimer};
 use crate::scenario::{support_leg, LandingFollower};
 
@@ -23,12 +26,21 @@ pub struct GaitSummary {
 
 /// Runs `spec` to its end (then for `linger_s` more, holding the last reference),
 /// or until `stop`.
-pub fn run_gait(spec: &ScenarioSpec, prefix: &str, linger_s: f64, stop: &AtomicBool) -> Result<GaitSummary, String> {
+pub fn run_gait(
+    spec: &ScenarioSpec,
+    prefix: &str,
+    linger_s: f64,
+    stop: &AtomicBool,
+) -> Result<GaitSummary, String> {
     let e = |e: ipc::IpcError| e.to_string();
     let node = IpcNode::new(prefix, "sidestep_gait").map_err(e)?;
-    let mut gait_port = node.publisher::<GaitReferenceV1>(&ipc::GAIT_REF).map_err(e)?;
+    let mut gait_port = node
+        .publisher::<GaitReferenceV1>(&ipc::GAIT_REF)
+        .map_err(e)?;
     let mut obstacle_port = node.publisher::<ObstaclesV1>(&ipc::OBSTACLES).map_err(e)?;
-    let mut landing_port = node.subscriber::<LandingUpdateV1>(&ipc::LANDING).map_err(e)?;
+    let mut landing_port = node
+        .subscriber::<LandingUpdateV1>(&ipc::LANDING)
+        .map_err(e)?;
     let mut gait = GaitGenerator::new(spec).map_err(|e| e.to_string())?;
     let period_ns = (spec.timing.period_s * 1e9).round() as u64;
     let epoch = fresh_publisher_epoch();
@@ -49,10 +61,15 @@ pub fn run_gait(spec: &ScenarioSpec, prefix: &str, linger_s: f64, stop: &AtomicB
     while !stop.load(Ordering::Relaxed) {
         let timing = timer.wait_next();
         if let Ok(true) = landing_port.receive_latest(&mut landing) {
-            let ok = landing.validate().and_then(|()| landing_seq.accept(&landing.header));
+            let ok = landing
+                .validate()
+                .and_then(|()| landing_seq.accept(&landing.header));
             if ok.is_ok() && landing.active != 0 {
                 let d = follower.increment(landing.step_index, landing.world_shift_xy_m);
-                if gait.apply_landing_update(landing.step_index as usize, &Vector2::new(d[0], d[1])).is_ok() {
+                if gait
+                    .apply_landing_update(landing.step_index as usize, &Vector2::new(d[0], d[1]))
+                    .is_ok()
+                {
                     follower.applied(landing.step_index, landing.world_shift_xy_m);
                     summary.landing_updates += 1;
                 } else {

@@ -64,7 +64,8 @@ impl<T: IpcPayload + WireMessage> InputChannel<T> {
                 }
             }
         }
-        result.fresh = self.have && self.age_ns(now_ns) <= i64::try_from(self.max_age_ns).unwrap_or(i64::MAX);
+        result.fresh =
+            self.have && self.age_ns(now_ns) <= i64::try_from(self.max_age_ns).unwrap_or(i64::MAX);
         if self.have && !result.fresh {
             self.rejects.record(RejectReason::Stale {
                 age_ns: u64::try_from(self.age_ns(now_ns)).unwrap_or(u64::MAX),

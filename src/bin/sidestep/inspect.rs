@@ -25,7 +25,12 @@ pub fn check_config(file: Option<PathBuf>) -> Result<(), String> {
     }
     println!("\nsegments (name, link, volume):");
     for s in &model.segments {
-        println!("  {:12} {:14} {:?}", s.name, robot.link_name(s.link), s.volume);
+        println!(
+            "  {:12} {:14} {:?}",
+            s.name,
+            robot.link_name(s.link),
+            s.volume
+        );
     }
     println!(
         "\nQP rows: {} = {} self pairs + {} obstacles x {} parts",
@@ -79,7 +84,10 @@ pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), 
     }
     if json {
         let doc = serde_json::json!({ "frame": "pelvis (Waist)", "q_rad": q, "soles": legs });
-        println!("{}", serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?
+        );
         return Ok(());
     }
     for l in &legs {
@@ -99,7 +107,10 @@ pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), 
                 .collect();
             println!("    {}", v.join(" "));
         }
-        println!("  manipulability sqrt(det(J J^T)) = {}", l["manipulability"]);
+        println!(
+            "  manipulability sqrt(det(J J^T)) = {}",
+            l["manipulability"]
+        );
     }
     Ok(())
 }

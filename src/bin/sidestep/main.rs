@@ -163,44 +163,77 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Demo { scenario, out, prefix, config } => service_cmd::demo(scenario, out, prefix, config),
-        Command::Control { config, prefix, core, priority, ticks, period_ms, summary, connect_timeout_s } => {
-            service_cmd::control(service_cmd::ControlArgs {
-                config,
-                prefix,
-                core,
-                priority,
-                ticks,
-                period_ms,
-                summary,
-                connect_timeout_s,
-            })
-        }
-        Command::Gait { scenario, prefix, linger_s } => service_cmd::gait(&scenario, &prefix, linger_s),
-        Command::FakeHw { config, prefix, lag_ms, samples, nan_every, wrong_version_every, backwards_every, summary } => {
-            service_cmd::fake_hw(service_cmd::FakeHwArgs {
-                config,
-                prefix,
-                lag_ms,
-                samples,
-                nan_every,
-                wrong_version_every,
-                backwards_every,
-                summary,
-            })
-        }
-        Command::Monitor { prefix, out, dump_every_s } => service_cmd::monitor(&prefix, &out, dump_every_s),
-        Command::Scenario { scenario, all, no_avoidance, out, config, lag_ms, no_figures } => {
-            scenario_cmd::run(scenario_cmd::ScenarioArgs {
-                scenario,
-                all,
-                no_avoidance,
-                out,
-                config,
-                lag_ms,
-                figures: !no_figures,
-            })
-        }
+        Command::Demo {
+            scenario,
+            out,
+            prefix,
+            config,
+        } => service_cmd::demo(scenario, out, prefix, config),
+        Command::Control {
+            config,
+            prefix,
+            core,
+            priority,
+            ticks,
+            period_ms,
+            summary,
+            connect_timeout_s,
+        } => service_cmd::control(service_cmd::ControlArgs {
+            config,
+            prefix,
+            core,
+            priority,
+            ticks,
+            period_ms,
+            summary,
+            connect_timeout_s,
+        }),
+        Command::Gait {
+            scenario,
+            prefix,
+            linger_s,
+        } => service_cmd::gait(&scenario, &prefix, linger_s),
+        Command::FakeHw {
+            config,
+            prefix,
+            lag_ms,
+            samples,
+            nan_every,
+            wrong_version_every,
+            backwards_every,
+            summary,
+        } => service_cmd::fake_hw(service_cmd::FakeHwArgs {
+            config,
+            prefix,
+            lag_ms,
+            samples,
+            nan_every,
+            wrong_version_every,
+            backwards_every,
+            summary,
+        }),
+        Command::Monitor {
+            prefix,
+            out,
+            dump_every_s,
+        } => service_cmd::monitor(&prefix, &out, dump_every_s),
+        Command::Scenario {
+            scenario,
+            all,
+            no_avoidance,
+            out,
+            config,
+            lag_ms,
+            no_figures,
+        } => scenario_cmd::run(scenario_cmd::ScenarioArgs {
+            scenario,
+            all,
+            no_avoidance,
+            out,
+            config,
+            lag_ms,
+            figures: !no_figures,
+        }),
         Command::CheckConfig { file } => inspect::check_config(file),
         Command::Kinematics { q, json, config } => inspect::kinematics(config, &q, json),
         Command::Layout { json: _ } => {

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use sidestep::config::{default_config_path, load_controller_config, LoadedConfig};
 use sidestep::control::ControllerModel;
-use sidestep::gait::{list_scenarios, load_scenario, load_scenario_named, scenarios_dir, ScenarioSpec};
+use sidestep::gait::{
+    list_scenarios, load_scenario, load_scenario_named, scenarios_dir, ScenarioSpec,
+};
 use sidestep::scenario::{run_scenario, write_outputs, RunOptions, ScenarioRun};
 use sidestep::sim::Tracking;
 
@@ -76,18 +78,35 @@ fn run_one(
     args: &ScenarioArgs,
 ) -> Result<ScenarioRun, String> {
     let mut model = ControllerModel::from_config(loaded).map_err(|e| e.to_string())?;
-    let run = run_scenario(spec, &mut model, RunOptions { avoidance, tracking, record_inputs: false })?;
+    let run = run_scenario(
+        spec,
+        &mut model,
+        RunOptions {
+            avoidance,
+            tracking,
+            record_inputs: false,
+        },
+    )?;
     let mut files = write_outputs(&run, &args.out).map_err(|e| e.to_string())?;
     if args.figures {
         files.extend(
-            sidestep::scenario::plots::write_figures(&run, &model, &loaded.config.segments, &args.out)
-                .map_err(|e| e.to_string())?,
+            sidestep::scenario::plots::write_figures(
+                &run,
+                &model,
+                &loaded.config.segments,
+                &args.out,
+            )
+            .map_err(|e| e.to_string())?,
         );
     }
     eprintln!(
         "{} ({}): {} files",
         spec.name,
-        if avoidance { "avoidance" } else { "no avoidance" },
+        if avoidance {
+            "avoidance"
+        } else {
+            "no avoidance"
+        },
         files.len()
     );
     Ok(run)

@@ -33,8 +33,10 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
     let stop = install_shutdown_handler();
     let loaded = load(a.config)?;
     let svc = &loaded.config.service;
-    let period_s = a.period_ms.map_or(loaded.config.robot.period_s, |ms| ms / 1e3);
-    if !(period_s > 0.0) {
+    let period_s = a
+        .period_ms
+        .map_or(loaded.config.robot.period_s, |ms| ms / 1e3);
+    if !period_s.is_finite() || period_s <= 0.0 {
         return Err("--period-ms must be > 0".into());
     }
     let options = ControlOptions {
@@ -49,7 +51,11 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
         ),
     };
     let mut service = ControlService::new(&loaded, &options)?;
-    eprintln!("sidestep control: prefix {}, period {} ms", options.prefix, period_s * 1e3);
+    eprintln!(
+        "sidestep control: prefix {}, period {} ms",
+        options.prefix,
+        period_s * 1e3
+    );
     let summary = service.run(&options, stop);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
     if let Some(path) = a.summary {
@@ -123,7 +129,12 @@ pub fn fake_hw(a: FakeHwArgs) -> Result<(), String> {
     Ok(())
 }
 
-pub fn demo(scenario: String, out: PathBuf, prefix: Option<String>, config: Option<PathBuf>) -> Result<(), String> {
+pub fn demo(
+    scenario: String,
+    out: PathBuf,
+    prefix: Option<String>,
+    config: Option<PathBuf>,
+) -> Result<(), String> {
     let stop = install_shutdown_handler();
     let options = DemoOptions {
         scenario,
@@ -139,7 +150,10 @@ pub fn demo(scenario: String, out: PathBuf, prefix: Option<String>, config: Opti
         out.display()
     );
     run_demo(&options, stop)?;
-    println!("{}", sidestep::telemetry::print_latency_summary(&out.join(sidestep::telemetry::SUMMARY_FILE)));
+    println!(
+        "{}",
+        sidestep::telemetry::print_latency_summary(&out.join(sidestep::telemetry::SUMMARY_FILE))
+    );
     println!("results: {}", out.display());
     Ok(())
 }
