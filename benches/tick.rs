@@ -5,7 +5,7 @@
 
 mod common;
 
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sidestep::control::{assemble, tick, TickInputs, TickOutput, TickWorkspace};
 use sidestep::model::{forward_kinematics, sole_jacobians, KinematicsWorkspace};
 
@@ -45,10 +45,11 @@ fn stages(c: &mut Criterion) {
         let mut ws = TickWorkspace::new(&model).expect("workspace");
         ws.solver_mut().set_warm_start_enabled(warm);
         let mut out = TickOutput::new(model.n_rows());
+        // Only the solve is timed: each iteration assembles the next tick's QP first.
         c.bench_function(&format!("stage/solve ({name})"), |b| {
-            b.iter_batched(
-                || (),
-                |()| {
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..iters {
                     let r = &inputs[k % inputs.len()];
                     k += 1;
                     let i = TickInputs {
@@ -58,11 +59,13 @@ fn stages(c: &mut Criterion) {
                         input_faults: Default::default(),
                     };
                     if let Some(a) = assemble(&model, &mut ws, &i, &mut out) {
+                        let t0 = std::time::Instant::now();
                         sidestep::control::solve(&model, &mut ws, &a, &mut out);
+                        total += t0.elapsed();
                     }
-                },
-                BatchSize::SmallInput,
-            )
+                }
+                total
+            })
         });
     }
 }

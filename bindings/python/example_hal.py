@@ -224,6 +224,9 @@ def run(prefix, seconds):
     """Runs the HAL loop; returns the report."""
     hal = Hal(prefix)
     stop = install_stop_handler()
+    # Readiness line (stderr): the ports exist, the services are created or opened.
+    print(f"example_hal: ready on {prefix}/{SENSORS['name']} and {prefix}/{JOINT_TARGETS['name']}",
+          file=sys.stderr, flush=True)
     start_ns = monotonic_ns()
     end_ns = None if seconds is None else start_ns + int(seconds * 1e9)
     release_ns = start_ns + PERIOD_NS
