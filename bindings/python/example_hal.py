@@ -192,6 +192,11 @@ class Hal:
         self.publisher.send_copy(s)
         self.counts["snapshots_sent"] += 1
 
+    def close(self):
+        """Releases the ports now (the node goes with the process)."""
+        self.subscriber.delete()
+        self.publisher.delete()
+
     def report(self, prefix, elapsed_s):
         """The run's JSON-serialisable report."""
         change = max(abs(a - b) for a, b in zip(self.q_rad, STANCE_RAD))
@@ -244,7 +249,9 @@ def run(prefix, seconds):
         release_ns += (missed + 1) * PERIOD_NS
         hal.take_target()
         hal.publish_snapshot(wake_ns)
-    return hal.report(prefix, (monotonic_ns() - start_ns) * 1e-9)
+    report = hal.report(prefix, (monotonic_ns() - start_ns) * 1e-9)
+    hal.close()
+    return report
 
 
 def main(argv=None):

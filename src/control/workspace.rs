@@ -70,6 +70,11 @@ impl TickWorkspace {
         &self.kin
     }
 
+    /// The QP of the last assembled tick (for differential tests and benches).
+    pub fn problem(&self) -> &QpProblem {
+        &self.problem
+    }
+
     /// The QP solver (to switch the warm start off, or read its multipliers).
     pub fn solver_mut(&mut self) -> &mut QpSolver {
         &mut self.solver

@@ -7,6 +7,6 @@ pub mod solver;
 pub mod tasks;
 
 pub use solver::{
-    BoundState, QpOutcome, QpProblem, QpSetupError, QpSolver, QpStatus, SolvePath, SolverSettings,
-    VarVector, N_VARS,
+    kkt_residuals, BoundState, KktResiduals, QpOutcome, QpProblem, QpSetupError, QpSolver,
+    QpStatus, SolvePath, SolverSettings, VarMatrix, VarVector, N_VARS,
 };
