@@ -144,7 +144,7 @@ enum Command {
     /// manipulabilities, in the pelvis frame.
     Kinematics {
         /// Twelve joint angles (rad), left leg then right leg, comma-separated.
-        #[arg(long, value_delimiter = ',', num_args = 1.., allow_hyphen_values = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Vec<f64>,
         /// Print JSON instead of text.
         #[arg(long)]
