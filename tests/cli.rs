@@ -39,7 +39,7 @@ fn check_config_prints_the_model_or_every_problem() {
 
 #[test]
 fn kinematics_json_gives_the_urdf_soles_at_zero() {
-    let q = vec!["0"; 12].join(",");
+    let q = ["0"; 12].join(",");
     let (code, out, err) = run(&["kinematics", "--q", &q, "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
