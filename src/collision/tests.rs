@@ -1,4 +1,5 @@
 //! Property tests of the pair geometry against the references in `reference.rs`.
+//! Test code only: the module is declared `#[cfg(test)]` in its parent.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;

@@ -1,6 +1,7 @@
 //! Tests of the model against the real COMAN URDF (`config/coman.urdf`) and the leg list
 //! of `config/coman.toml`: geometry by hand, Jacobians against central finite
 //! differences, and every setup error.
+//! Test code only: the module is declared `#[cfg(test)]` in its parent.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 

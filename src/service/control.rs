@@ -177,19 +177,7 @@ impl ControlService {
             port: node.publisher(&ipc::TELEMETRY).map_err(e)?,
             sequence: 0,
         };
-        let robot = &model.robot;
-        let ranges = JointRanges::new(
-            robot.lower_limits_rad().as_slice(),
-            robot.upper_limits_rad().as_slice(),
-            model.velocity_limit_rad_s.as_slice(),
-        )
-        .and_then(|r| {
-            r.widened(
-                model.joint_range_margin_rad,
-                10.0 * model.velocity_limit_rad_s.max(),
-            )
-        })
-        .map_err(|e| e.to_string())?;
+        let ranges = super::accepted_joint_ranges(&model)?;
         let mut telemetry = TelemetryV1::zeroed();
         telemetry.period_ns = options.period_ns;
         telemetry.pair_count = u32::try_from(model.n_rows().min(MAX_PAIRS)).unwrap_or(0);

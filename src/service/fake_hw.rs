@@ -11,8 +11,8 @@ use crate::control::ControllerModel;
 use crate::ipc::{self, IpcNode};
 use crate::model::N_JOINTS;
 use crate::msg::{
-    self, fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, MessageHeader,
-    SensorSnapshotV1, FORMAT_VERSION,
+    self, fresh_publisher_epoch, GaitReferenceV1, JointTargetsV1, MessageHeader, SensorSnapshotV1,
+    FORMAT_VERSION,
 };
 use crate::rt::{self, PeriodicTimer};
 use crate::sim::{KinematicPlant, PlantSettings, Tracking};
@@ -65,18 +65,7 @@ pub fn run_fake_hw(
         .subscriber::<GaitReferenceV1>(&ipc::GAIT_REF)
         .map_err(e)?;
     let robot = &model.robot;
-    let ranges = JointRanges::new(
-        robot.lower_limits_rad().as_slice(),
-        robot.upper_limits_rad().as_slice(),
-        model.velocity_limit_rad_s.as_slice(),
-    )
-    .and_then(|r| {
-        r.widened(
-            model.joint_range_margin_rad,
-            10.0 * model.velocity_limit_rad_s.max(),
-        )
-    })
-    .map_err(|e| e.to_string())?;
+    let ranges = super::accepted_joint_ranges(model)?;
     let mut plant = KinematicPlant::new(
         robot,
         model.stance_rad,

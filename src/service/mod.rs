@@ -9,3 +9,24 @@ pub mod demo;
 pub mod fake_hw;
 pub mod gait_node;
 pub mod input;
+
+/// The joint ranges a wire sample may carry: the URDF limits widened by
+/// `service.joint_range_margin_rad`, velocities up to 10× the velocity limit (a
+/// measured velocity may overshoot the command; a real fault is far beyond).
+pub fn accepted_joint_ranges(
+    model: &crate::control::ControllerModel,
+) -> Result<crate::msg::JointRanges, String> {
+    let robot = &model.robot;
+    crate::msg::JointRanges::new(
+        robot.lower_limits_rad().as_slice(),
+        robot.upper_limits_rad().as_slice(),
+        model.velocity_limit_rad_s.as_slice(),
+    )
+    .and_then(|r| {
+        r.widened(
+            model.joint_range_margin_rad,
+            10.0 * model.velocity_limit_rad_s.max(),
+        )
+    })
+    .map_err(|e| e.to_string())
+}

@@ -1,4 +1,5 @@
 //! Unit and property tests of the solver layer.
+//! Test code only: the module is declared `#[cfg(test)]` in its parent.
 
 use proptest::prelude::*;
 

@@ -175,37 +175,3 @@ fn summary_table_has_a_row_per_run() {
         .iter()
         .all(|l| l.chars().count() == lines[0].chars().count()));
 }
-
-/// Renders the four scenarios, with and without avoidance, into `<tmp>/figs` to look
-/// at (`cargo test --lib scenario::plots -- --ignored`).
-#[test]
-#[ignore = "writes figures for a person to look at"]
-fn render_every_scenario() {
-    let loaded = load_controller_config(&default_config_path()).unwrap();
-    let dir = std::env::temp_dir().join("figs");
-    let mut runs = Vec::new();
-    for name in [
-        "cross_legged",
-        "obstacle_avoidance",
-        "overstepping",
-        "landing_modification",
-    ] {
-        for avoidance in [true, false] {
-            let mut model = ControllerModel::from_config(&loaded).unwrap();
-            let spec = load_scenario_named(&scenarios_dir(), name).unwrap();
-            let run = run_scenario(
-                &spec,
-                &mut model,
-                RunOptions {
-                    avoidance,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            write_figures(&run, &model, &loaded.config.segments, &dir).unwrap();
-            runs.push(run);
-        }
-    }
-    println!("{}", write_summary_table(&runs.iter().collect::<Vec<_>>()));
-    println!("figures in {}", dir.display());
-}
