@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use super::clip::clip_runs;
 use super::render::{FigResult, Figure};
-use super::style::{font, time_chart, title_strip};
+use super::style::{font, on_off, time_chart, titled};
 use crate::scenario::ScenarioRun;
 
 const SIZE_PX: (u32, u32) = (1500, 700);
@@ -92,17 +92,19 @@ impl Figure for Distances<'_> {
         DB::ErrorType: 'static,
     {
         let run = self.run;
-        let area = if text {
-            let title = format!(
-                "{}: distances, avoidance {}, min {:.1} mm",
-                run.name,
-                if run.avoidance { "on" } else { "off" },
-                run.metrics.min_distance_m * 1e3
-            );
-            title_strip(root, &title, TITLE_PX)?
-        } else {
-            root.clone()
-        };
+        let area = titled(
+            root,
+            text,
+            || {
+                format!(
+                    "{}: distances, avoidance {}, min {:.1} mm",
+                    run.name,
+                    on_off(run.avoidance),
+                    run.metrics.min_distance_m * 1e3
+                )
+            },
+            TITLE_PX,
+        )?;
         let (w, _) = area.dim_in_pixel();
         let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_W_PX));
         let (d_s, d_i) = (run.d_s_m * 1e3, self.d_i_m * 1e3);

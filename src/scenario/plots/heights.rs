@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::render::{FigResult, Figure};
-use super::style::{leg_color, legend, time_chart, title_strip, Mark, HIP, OBSTACLE};
+use super::style::{leg_color, legend, on_off, time_chart, titled, Mark, HIP, OBSTACLE};
 use crate::scenario::ScenarioRun;
 
 const SIZE_PX: (u32, u32) = (1400, 900);
@@ -62,17 +62,19 @@ impl Figure for Heights<'_> {
         DB::ErrorType: 'static,
     {
         let run = self.run;
-        let area = if text {
-            let title = format!(
-                "{}: hip and feet height, avoidance {}, max hip rise {:.1} mm",
-                run.name,
-                if run.avoidance { "on" } else { "off" },
-                run.metrics.max_hip_rise_m * 1e3
-            );
-            title_strip(root, &title, TITLE_PX)?
-        } else {
-            root.clone()
-        };
+        let area = titled(
+            root,
+            text,
+            || {
+                format!(
+                    "{}: hip and feet height, avoidance {}, max hip rise {:.1} mm",
+                    run.name,
+                    on_off(run.avoidance),
+                    run.metrics.max_hip_rise_m * 1e3
+                )
+            },
+            TITLE_PX,
+        )?;
         let (_, h) = area.dim_in_pixel();
         let (panels, legend_area) = area.split_vertically(h.saturating_sub(LEGEND_PX));
         let (upper, lower) = {

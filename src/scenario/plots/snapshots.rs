@@ -13,7 +13,7 @@ use super::outline::{convex_hull, rounded_hull, P2};
 use super::poses::{box_corners, world_volumes};
 use super::render::{FigResult, Figure};
 use super::style::{axis_formatter, centred_font, equal_aspect, font, grid_style, leg_color};
-use super::style::{legend, outline_path, title_strip, Mark, OBSTACLE};
+use super::style::{legend, on_off, outline_path, titled, Mark, OBSTACLE};
 use crate::config::schema::SegmentSection;
 use crate::control::ControllerModel;
 use crate::model::KinematicsWorkspace;
@@ -290,17 +290,19 @@ impl Figure for Snapshots<'_> {
         DB::ErrorType: 'static,
     {
         let run = self.run;
-        let area = if text {
-            let title = format!(
-                "{}: leg volumes at {} instants, avoidance {}",
-                run.name,
-                self.ticks.len(),
-                if run.avoidance { "on" } else { "off" }
-            );
-            title_strip(root, &title, TITLE_PX)?
-        } else {
-            root.clone()
-        };
+        let area = titled(
+            root,
+            text,
+            || {
+                format!(
+                    "{}: leg volumes at {} instants, avoidance {}",
+                    run.name,
+                    self.ticks.len(),
+                    on_off(run.avoidance)
+                )
+            },
+            TITLE_PX,
+        )?;
         let (_, h) = area.dim_in_pixel();
         let (grid, legend_area) = area.split_vertically(h.saturating_sub(LEGEND_PX));
         let n = self.ticks.len().max(1);

@@ -146,20 +146,35 @@ pub(crate) fn outline_path(corners: &[[f64; 2]]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Draws `title` centred in a strip of `height_px` at the top of `root`; returns the
-/// area below it.
-pub(crate) fn title_strip<DB: DrawingBackend>(
+/// With `text`, draws `title()` centred in a strip of `height_px` at the top of
+/// `root` and returns the area below it; without, returns the whole of `root`.
+pub(crate) fn titled<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    title: &str,
+    text: bool,
+    title: impl FnOnce() -> String,
     height_px: u32,
 ) -> Result<DrawingArea<DB, Shift>, Box<dyn Error>>
 where
     DB::ErrorType: 'static,
 {
+    if !text {
+        return Ok(root.clone());
+    }
+    let title = title();
+    let title = title.as_str();
     let (top, rest) = root.split_vertically(height_px);
     let (w, h) = top.dim_in_pixel();
     top.draw_text(title, &centred_font(21), (w as i32 / 2, h as i32 / 2))?;
     Ok(rest)
+}
+
+/// "on" or "off", for titles.
+pub(crate) fn on_off(on: bool) -> &'static str {
+    if on {
+        "on"
+    } else {
+        "off"
+    }
 }
 
 /// A time-series chart with a light grid on `area`: axis descriptions and number

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use super::clip::clip_to_box;
 use super::render::{FigResult, Figure};
 use super::style::{axis_formatter, bounds, equal_aspect, font, grid_style, leg_color, legend};
-use super::style::{outline_path, title_strip, Mark, MOVED, OBSTACLE};
+use super::style::{on_off, outline_path, titled, Mark, MOVED, OBSTACLE};
 use crate::gait::{FootRectangle, Footstep};
 use crate::scenario::ScenarioRun;
 
@@ -154,17 +154,19 @@ impl Figure for TopView<'_> {
         DB::ErrorType: 'static,
     {
         let run = self.run;
-        let area = if text {
-            let title = format!(
-                "{}: top view of the feet, avoidance {}, min distance {:.1} mm",
-                run.name,
-                if run.avoidance { "on" } else { "off" },
-                run.metrics.min_distance_m * 1e3
-            );
-            title_strip(root, &title, TITLE_PX)?
-        } else {
-            root.clone()
-        };
+        let area = titled(
+            root,
+            text,
+            || {
+                format!(
+                    "{}: top view of the feet, avoidance {}, min distance {:.1} mm",
+                    run.name,
+                    on_off(run.avoidance),
+                    run.metrics.min_distance_m * 1e3
+                )
+            },
+            TITLE_PX,
+        )?;
         let (w, h) = area.dim_in_pixel();
         let (chart_area, legend_area) = area.split_vertically(h.saturating_sub(LEGEND_PX));
         let (lx, ly) = if text {
