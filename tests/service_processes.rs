@@ -123,15 +123,9 @@ fn demo_runs_the_cross_legged_scenario_over_shared_memory() {
             .all(|w| w[0].0 <= w[1].0 && w[0].1 <= w[1].1));
     }
     assert!(out.join("latency.svg").is_file());
-    // Nothing of the run is left in shared memory.
-    let leftovers: Vec<_> = std::fs::read_dir("/dev/shm")
-        .map(|d| {
-            d.flatten()
-                .filter(|e| e.file_name().to_string_lossy().contains(&p))
-                .collect()
-        })
-        .unwrap_or_default();
-    assert!(leftovers.is_empty(), "{leftovers:?}");
+    // Every child exited 0 after SIGTERM (the demo fails otherwise), which drops its
+    // iceoryx2 ports and node; that this leaves no files behind is shown by
+    // tests/ipc_processes.rs, which can tell iceoryx2's hashed file names apart.
 }
 
 /// Reads telemetry of the controller on `prefix`.
