@@ -90,8 +90,19 @@ fn demo_runs_the_cross_legged_scenario_over_shared_memory() {
     let summary: MonitorSummary =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let ticks = control["ticks"].as_u64().unwrap();
-    // The scenario is 1661 gait ticks (8.3 s); the controller ran through it.
-    assert!(ticks >= 1661, "only {ticks} control ticks");
+    // The scenario is 1661 gait ticks (8.3 s) plus a 1 s linger; the controller starts
+    // a moment after the gait and runs until the demo stops it.
+    assert!(ticks >= 1600, "only {ticks} control ticks");
+    assert!(
+        summary
+            .faults
+            .get("NO_GAIT_REFERENCE")
+            .copied()
+            .unwrap_or(0)
+            < ticks / 20,
+        "{:?}",
+        summary.faults
+    );
     // A target every tick (the controller waits for a first snapshot before its first tick).
     assert_eq!(
         control["targets_published"].as_u64(),

@@ -88,7 +88,14 @@ pub fn run_demo(
     control_args.extend(options.control_args.iter().cloned());
     let mut gait_args = vec!["gait".to_string()];
     gait_args.extend(prefix);
-    gait_args.extend(["--scenario".into(), options.scenario.clone()]);
+    // The gait keeps publishing its final reference for 1 s after the plan ends, so
+    // the controller (started last) runs through the end of the plan.
+    gait_args.extend([
+        "--scenario".into(),
+        options.scenario.clone(),
+        "--linger-s".into(),
+        "1.0".into(),
+    ]);
 
     // The peers first; the gait's opening double-support hold (1.7 s) covers the
     // controller's start-up.
