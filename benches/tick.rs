@@ -6,7 +6,7 @@
 mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use sidestep::control::{assemble, tick, TickInputs, TickOutput, TickWorkspace};
+use sidestep::control::{assemble, tick, TickOutput, TickWorkspace};
 use sidestep::model::{forward_kinematics, sole_jacobians, KinematicsWorkspace};
 
 fn stages(c: &mut Criterion) {
@@ -31,12 +31,7 @@ fn stages(c: &mut Criterion) {
             b.iter(|| {
                 let r = &inputs[k % inputs.len()];
                 k += 1;
-                let i = TickInputs {
-                    q_rad: Some(&r.q_rad),
-                    gait: Some(&r.gait),
-                    obstacles: &obstacles,
-                    input_faults: Default::default(),
-                };
+                let i = r.tick_inputs(&obstacles);
                 assemble(&model, &mut ws, &i, &mut out)
             })
         },
@@ -52,12 +47,7 @@ fn stages(c: &mut Criterion) {
                 for _ in 0..iters {
                     let r = &inputs[k % inputs.len()];
                     k += 1;
-                    let i = TickInputs {
-                        q_rad: Some(&r.q_rad),
-                        gait: Some(&r.gait),
-                        obstacles: &obstacles,
-                        input_faults: Default::default(),
-                    };
+                    let i = r.tick_inputs(&obstacles);
                     if let Some(a) = assemble(&model, &mut ws, &i, &mut out) {
                         let t0 = std::time::Instant::now();
                         sidestep::control::solve(&model, &mut ws, &a, &mut out);
@@ -88,12 +78,7 @@ fn whole_tick(c: &mut Criterion) {
                     b.iter(|| {
                         let r = &inputs[k % inputs.len()];
                         k += 1;
-                        let i = TickInputs {
-                            q_rad: Some(&r.q_rad),
-                            gait: Some(&r.gait),
-                            obstacles: &obstacles,
-                            input_faults: Default::default(),
-                        };
+                        let i = r.tick_inputs(&obstacles);
                         tick(&model, &mut ws, &i, &mut out);
                     })
                 },

@@ -11,7 +11,7 @@ mod common;
 use std::time::Instant;
 
 use hdrhistogram::Histogram;
-use sidestep::control::{tick, TickInputs, TickOutput, TickWorkspace};
+use sidestep::control::{tick, TickOutput, TickWorkspace};
 use sidestep::qp::SolvePath;
 
 struct Row {
@@ -34,12 +34,7 @@ fn measure(n_obstacles: usize, warm: bool, inputs: &[sidestep::scenario::Recorde
     for _ in 0..passes {
         ws.reset();
         for r in inputs {
-            let i = TickInputs {
-                q_rad: Some(&r.q_rad),
-                gait: Some(&r.gait),
-                obstacles: &obstacles,
-                input_faults: Default::default(),
-            };
+            let i = r.tick_inputs(&obstacles);
             let t0 = Instant::now();
             tick(&model, &mut ws, &i, &mut out);
             let ns = t0.elapsed().as_nanos() as u64;

@@ -9,9 +9,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use sidestep::config::{default_config_path, load_controller_config};
-use sidestep::control::{
-    assemble, tick, ControllerModel, ObstacleSet, TickInputs, TickOutput, TickWorkspace,
-};
+use sidestep::control::{assemble, tick, ControllerModel, ObstacleSet, TickOutput, TickWorkspace};
 use sidestep::gait::{load_scenario_named, scenarios_dir};
 use sidestep::qp::{kkt_residuals, QpProblem, QpSolver, SolvePath, VarMatrix, VarVector};
 use sidestep::scenario::{obstacle_set_from, run_scenario, RecordedInputs, RunOptions};
@@ -98,12 +96,7 @@ fn warm_answers_on_every_scenario_tick_are_certified_optima() {
         let (mut xw, mut xt, mut p_sym) =
             (VarVector::zeros(), VarVector::zeros(), VarMatrix::zeros());
         for (k, rec) in r.inputs.iter().enumerate() {
-            let i = TickInputs {
-                q_rad: Some(&rec.q_rad),
-                gait: Some(&rec.gait),
-                obstacles: &r.obstacles,
-                input_faults: Default::default(),
-            };
+            let i = rec.tick_inputs(&r.obstacles);
             // Assemble only: the problem of this tick, at the recorded closed-loop state.
             if assemble(&r.model, &mut ws, &i, &mut out).is_none() {
                 continue;
@@ -188,12 +181,7 @@ fn over_the_four_scenarios_only_clarabel_ticks_allocate() {
         let mut out = TickOutput::new(r.model.n_rows());
         let (mut clarabel, mut clarabel_allocs, mut other_allocs) = (0u64, 0u64, 0u64);
         for rec in &r.inputs {
-            let i = TickInputs {
-                q_rad: Some(&rec.q_rad),
-                gait: Some(&rec.gait),
-                obstacles: &r.obstacles,
-                input_faults: Default::default(),
-            };
+            let i = rec.tick_inputs(&r.obstacles);
             let before = allocations();
             tick(&r.model, &mut ws, &i, &mut out);
             let a = allocations() - before;

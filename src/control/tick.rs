@@ -157,7 +157,6 @@ pub fn solve(
     out: &mut TickOutput,
 ) {
     let (gait, q, mut faults) = (&assembled.gait, &assembled.q_rad, assembled.faults);
-    let jacobians = [*ws.kin.sole_jacobian(0), *ws.kin.sole_jacobian(1)];
     let outcome = ws.solver.solve(&ws.problem, &mut ws.x);
     out.report.qp = outcome;
     match outcome.status {
@@ -181,8 +180,8 @@ pub fn solve(
     // Integrate and report (eq 11).
     out.qdot_rad_s = ws.x;
     out.q_target_rad = q + ws.x * model.period_s;
-    for (leg, jac) in jacobians.iter().enumerate() {
-        out.velocity_error[leg] = jac * ws.x - ws.xdot[leg];
+    for leg in 0..2 {
+        out.velocity_error[leg] = ws.kin.sole_jacobian(leg) * ws.x - ws.xdot[leg];
     }
     ws.qdot_previous = ws.x;
     ws.hold_target = Some(out.q_target_rad);

@@ -39,6 +39,18 @@ pub struct RecordedInputs {
     pub gait: crate::control::GaitInput,
 }
 
+impl RecordedInputs {
+    /// The tick's inputs for this recorded tick, with `obstacles` and no input faults.
+    pub fn tick_inputs<'a>(&'a self, obstacles: &'a crate::control::ObstacleSet) -> TickInputs<'a> {
+        TickInputs {
+            q_rad: Some(&self.q_rad),
+            gait: Some(&self.gait),
+            obstacles,
+            input_faults: Default::default(),
+        }
+    }
+}
+
 /// A finished run: its records, footsteps and metrics.
 #[derive(Clone, Debug)]
 pub struct ScenarioRun {
