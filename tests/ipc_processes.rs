@@ -292,12 +292,22 @@ fn enter_rt_without_privileges_warns_and_carries_on() {
     use std::os::unix::process::CommandExt;
     // SAFETY: plain getter.
     let root = unsafe { libc::geteuid() } == 0;
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ipc_probe"));
-    cmd.arg("rt-check");
+    // uid 65534 may not be able to reach the build tree (a clone in a 0700 temp dir):
+    // run a world-executable copy of the probe from the system temp dir instead.
+    let probe = std::env::temp_dir().join(format!("sidestep-ipc-probe-{}", std::process::id()));
+    std::fs::copy(env!("CARGO_BIN_EXE_ipc_probe"), &probe).expect("copy the probe");
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&probe, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    }
+    let mut cmd = Command::new(&probe);
+    cmd.arg("rt-check").current_dir(std::env::temp_dir());
     if root {
         cmd.uid(65534).gid(65534);
     }
-    let output = cmd.output().expect("run ipc_probe rt-check");
+    let output = cmd.output();
+    let _ = std::fs::remove_file(&probe);
+    let output = output.expect("run ipc_probe rt-check");
     let stdout = String::from_utf8_lossy(&output.stdout);
     println!("{stdout}");
     assert!(output.status.success(), "{output:?}");
