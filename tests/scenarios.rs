@@ -14,13 +14,19 @@ const SCENARIOS: [&str; 4] = [
 ];
 
 fn run(name: &str, avoidance: bool) -> ScenarioRun {
+    run_with(
+        name,
+        RunOptions {
+            avoidance,
+            ..Default::default()
+        },
+    )
+}
+
+fn run_with(name: &str, options: RunOptions) -> ScenarioRun {
     let loaded = load_controller_config(&default_config_path()).unwrap();
     let mut model = ControllerModel::from_config(&loaded).unwrap();
     let spec = load_scenario_named(&scenarios_dir(), name).unwrap();
-    let options = RunOptions {
-        avoidance,
-        ..Default::default()
-    };
     run_scenario(&spec, &mut model, options).unwrap()
 }
 
@@ -178,6 +184,41 @@ fn landing_modification_moves_the_second_footstep_in_front_of_the_bar() {
             "later footsteps shift by the same amount"
         );
     }
+}
+
+/// Perception publishes the bar to the controller only: the gait generator plans
+/// the 2nd footstep onto it without knowing, and the controller arms eq 31 itself.
+#[test]
+fn perception_boxes_on_a_planned_footstep_move_the_landing() {
+    let r = run_with(
+        "landing_modification",
+        RunOptions {
+            obstacles_to_controller_only: true,
+            ..Default::default()
+        },
+    );
+    let m = &r.metrics;
+    for p in m.pairs.iter().chain(&m.obstacles) {
+        assert!(
+            p.min_distance_m >= m.d_s_m - 1e-3,
+            "{} reached {:.5} m at {} s",
+            p.name,
+            p.min_distance_m,
+            p.at_time_s
+        );
+    }
+    let (bar_x0, _) = bar_x_range(&r);
+    let second = m
+        .landings
+        .iter()
+        .find(|l| l.landing.step == 1)
+        .expect("the 2nd footstep landed");
+    assert!(
+        second.modified && second.shift_m[0] < 0.0,
+        "{:?}",
+        second.shift_m
+    );
+    assert!(second.landing.landed_m[0] + 0.08 < bar_x0);
 }
 
 #[test]

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use sidestep::control::FaultFlags;
 use sidestep::ipc::{self, IpcNode};
-use sidestep::msg::TelemetryV1;
+use sidestep::msg::TelemetryV2;
 use sidestep::telemetry::{parse_hgrm, MonitorSummary};
 
 const EXE: &str = env!("CARGO_BIN_EXE_sidestep");
@@ -142,22 +142,22 @@ fn demo_runs_the_cross_legged_scenario_over_shared_memory() {
 /// Reads telemetry of the controller on `prefix`.
 struct TelemetryReader {
     _node: IpcNode,
-    sub: ipc::LatestSubscriber<TelemetryV1>,
-    sample: TelemetryV1,
+    sub: ipc::LatestSubscriber<TelemetryV2>,
+    sample: TelemetryV2,
 }
 
 impl TelemetryReader {
     fn new(prefix: &str) -> Self {
         let node = IpcNode::new(prefix, "test_reader").unwrap();
-        let sub = node.subscriber::<TelemetryV1>(&ipc::TELEMETRY).unwrap();
+        let sub = node.subscriber::<TelemetryV2>(&ipc::TELEMETRY).unwrap();
         Self {
             _node: node,
             sub,
-            sample: TelemetryV1::zeroed(),
+            sample: TelemetryV2::zeroed(),
         }
     }
     /// Every sample that arrived within `wait`, oldest first.
-    fn collect(&mut self, wait: Duration) -> Vec<TelemetryV1> {
+    fn collect(&mut self, wait: Duration) -> Vec<TelemetryV2> {
         let t0 = Instant::now();
         let mut v = Vec::new();
         while t0.elapsed() < wait {
@@ -193,7 +193,7 @@ fn a_dead_hal_makes_the_controller_hold_and_a_restarted_one_resumes_control() {
         "controller published {} samples",
         before.len()
     );
-    let controlling = |t: &TelemetryV1| !FaultFlags(t.fault_flags).contains(FaultFlags::HOLD);
+    let controlling = |t: &TelemetryV2| !FaultFlags(t.fault_flags).contains(FaultFlags::HOLD);
     assert!(before.iter().filter(|t| controlling(t)).count() > 100);
 
     hw.kill();

@@ -77,6 +77,7 @@ fn ticks_allocate_only_inside_clarabel() {
             world_t_support_sole: world_t_support,
             step_index: k / 1000,
             landing_modification_armed: (k / 500) % 2 == 0,
+            world_landing_xy_m: [5.0, 5.0],
         };
         // Obstacles appear and vanish: 0..=5 boxes in front of the right foot, some near.
         obstacles.clear();

@@ -60,6 +60,7 @@ fn sweep(avoidance: bool) -> (Vec<f64>, f64) {
             world_t_support_sole: Isometry3::identity(),
             step_index: 1,
             landing_modification_armed: false,
+            world_landing_xy_m: [5.0, 5.0],
         };
         let inputs = TickInputs {
             q_rad: Some(&q),

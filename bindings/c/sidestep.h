@@ -48,7 +48,7 @@ extern "C" {
 #define SIDESTEP_OBSTACLES_V1_TYPE_NAME "sidestep::ObstaclesV1"
 #define SIDESTEP_JOINT_TARGETS_V1_TYPE_NAME "sidestep::JointTargetsV1"
 #define SIDESTEP_LANDING_UPDATE_V1_TYPE_NAME "sidestep::LandingUpdateV1"
-#define SIDESTEP_TELEMETRY_V1_TYPE_NAME "sidestep::TelemetryV1"
+#define SIDESTEP_TELEMETRY_V2_TYPE_NAME "sidestep::TelemetryV2"
 
 /* GaitReferenceV1.support */
 #define SIDESTEP_SUPPORT_DOUBLE 0u
@@ -123,13 +123,14 @@ typedef struct SidestepObstacle {
     double half_extents_m[3];    /* along the box's axes (m, >= 0) */
 } SidestepObstacle;
 
-/* Rejected samples of one input channel per reason, totals (40 bytes). */
+/* Rejected samples of one input channel per reason, totals (48 bytes). */
 typedef struct SidestepRejectCounters {
     uint64_t non_finite;
     uint64_t out_of_range;
     uint64_t wrong_version;
-    uint64_t sequence;
-    uint64_t stale;
+    uint64_t sequence;       /* not increasing, or a leap past service.max_sequence_jump */
+    uint64_t stale;          /* old on arrival, or the kept sample aged out */
+    uint64_t implausible;    /* encoder glitch: joints moved faster than the limits allow */
 } SidestepRejectCounters;
 
 /* ---- payloads ------------------------------------------------------------ */
@@ -215,10 +216,10 @@ typedef struct SidestepLandingUpdateV1 {
     uint64_t tick;                 /* controller tick counter */
 } SidestepLandingUpdateV1;
 
-/* Controller -> monitor, "sidestep/telemetry", every tick (776 bytes). */
-typedef struct SidestepTelemetryV1 {
+/* Controller -> monitor, "sidestep/telemetry", every tick (856 bytes). */
+typedef struct SidestepTelemetryV2 {
 #ifdef __cplusplus
-    static constexpr const char *IOX2_TYPE_NAME = SIDESTEP_TELEMETRY_V1_TYPE_NAME;
+    static constexpr const char *IOX2_TYPE_NAME = SIDESTEP_TELEMETRY_V2_TYPE_NAME;
 #endif
     SidestepMessageHeader header;                /* source = tick wake-up time */
     uint64_t tick;
@@ -226,7 +227,7 @@ typedef struct SidestepTelemetryV1 {
     int64_t wake_latency_ns;                     /* wake-up minus scheduled release */
     uint64_t compute_ns;                         /* wake-up to end of computation */
     int64_t end_to_deadline_ns;                  /* < 0: deadline missed */
-    int64_t sensor_age_ns;                       /* INT64_MAX: none yet */
+    int64_t sensor_age_ns;                       /* of the last accepted sample; INT64_MAX: none yet */
     int64_t gait_age_ns;
     int64_t obstacles_age_ns;
     uint64_t deadline_misses;                    /* total */
@@ -235,37 +236,47 @@ typedef struct SidestepTelemetryV1 {
     uint8_t solver_status;                       /* SIDESTEP_SOLVER_STATUS_* */
     uint8_t solve_path;                          /* SIDESTEP_SOLVE_PATH_* */
     uint16_t solver_iterations;
-    uint32_t pair_count;
-    uint32_t obstacle_count;
-    double min_distance_m;                       /* +inf when pair_count == 0 */
-    double pair_distance_m[SIDESTEP_MAX_PAIRS];  /* m, < 0 when overlapping */
+    uint32_t pair_count;                         /* pair slots: 7 + 3 * max_obstacles */
+    uint32_t obstacle_count;                     /* obstacle slots in use */
+    double min_distance_m;                       /* over evaluated pairs; +inf when none */
+    double pair_distance_m[SIDESTEP_MAX_PAIRS];  /* m, < 0 when overlapping, +inf when absent */
     uint64_t active_collision_rows;              /* bit i: pair i's row active */
+    uint64_t present_collision_rows;             /* bit i: pair i evaluated this tick */
     uint16_t active_lower_bounds;                /* bit j: joint j at its lower qdot bound */
     uint16_t active_upper_bounds;                /* bit j: joint j at its upper qdot bound */
     uint32_t _pad0;
+    uint32_t receive_ns;                         /* loop stages (ns) */
+    uint32_t supervise_ns;
+    uint32_t assemble_ns;
+    uint32_t solve_ns;
+    uint32_t publish_ns;
+    uint32_t _pad1;
+    uint64_t sensor_source_timestamp_ns;         /* of the snapshot the targets answer */
+    uint64_t targets_publish_timestamp_ns;       /* 0: no target this tick */
     SidestepRejectCounters sensor_rejects;
     SidestepRejectCounters gait_rejects;
     SidestepRejectCounters obstacle_rejects;
     uint64_t hold_ticks;                         /* totals */
     uint64_t qp_failures;
+    uint64_t relaxed_ticks;
     uint64_t clarabel_ticks;
     uint64_t warm_ticks;
     uint64_t targets_published;
     uint64_t allocations_other_ticks;            /* heap allocations in the loop */
     uint64_t allocations_clarabel_ticks;
-} SidestepTelemetryV1;
+} SidestepTelemetryV2;
 
 /* The sizes the Rust side asserts; the binding test checks every offset too. */
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepMessageHeader) == 40, "SidestepMessageHeader size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepObstacle) == 88, "SidestepObstacle size");
-SIDESTEP_STATIC_ASSERT(sizeof(SidestepRejectCounters) == 40, "SidestepRejectCounters size");
+SIDESTEP_STATIC_ASSERT(sizeof(SidestepRejectCounters) == 48, "SidestepRejectCounters size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepSensorSnapshotV1) == 384, "SidestepSensorSnapshotV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepGaitReferenceV1) == 440, "SidestepGaitReferenceV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepObstaclesV1) == 1456, "SidestepObstaclesV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepJointTargetsV1) == 328, "SidestepJointTargetsV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepLandingUpdateV1) == 72, "SidestepLandingUpdateV1 size");
-SIDESTEP_STATIC_ASSERT(sizeof(SidestepTelemetryV1) == 776, "SidestepTelemetryV1 size");
-SIDESTEP_STATIC_ASSERT(SIDESTEP_ALIGNOF(SidestepTelemetryV1) == 8, "SidestepTelemetryV1 alignment");
+SIDESTEP_STATIC_ASSERT(sizeof(SidestepTelemetryV2) == 856, "SidestepTelemetryV2 size");
+SIDESTEP_STATIC_ASSERT(SIDESTEP_ALIGNOF(SidestepTelemetryV2) == 8, "SidestepTelemetryV2 alignment");
 
 #ifdef __cplusplus
 } /* extern "C" */

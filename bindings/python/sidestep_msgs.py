@@ -138,14 +138,15 @@ class Obstacle(ctypes.Structure):
 
 
 class RejectCounters(ctypes.Structure):
-    """Rejected samples of one input channel per reason, totals (40 bytes)."""
+    """Rejected samples of one input channel per reason, totals (48 bytes)."""
 
     _fields_ = [
         ("non_finite", _u64),
         ("out_of_range", _u64),
         ("wrong_version", _u64),
-        ("sequence", _u64),
-        ("stale", _u64),
+        ("sequence", _u64),      # not increasing, or a leap past service.max_sequence_jump
+        ("stale", _u64),         # old on arrival, or the kept sample aged out
+        ("implausible", _u64),   # encoder glitch
     ]
 
 
@@ -237,10 +238,10 @@ class LandingUpdateV1(_Payload):
     ]
 
 
-class TelemetryV1(_Payload):
-    """Controller -> monitor, "sidestep/telemetry", every tick (776 bytes)."""
+class TelemetryV2(_Payload):
+    """Controller -> monitor, "sidestep/telemetry", every tick (856 bytes)."""
 
-    IOX2_TYPE_NAME = "sidestep::TelemetryV1"
+    IOX2_TYPE_NAME = "sidestep::TelemetryV2"
     _fields_ = [
         ("header", MessageHeader),
         ("tick", _u64),
@@ -248,7 +249,7 @@ class TelemetryV1(_Payload):
         ("wake_latency_ns", _i64),               # wake-up minus scheduled release
         ("compute_ns", _u64),
         ("end_to_deadline_ns", _i64),            # < 0: deadline missed
-        ("sensor_age_ns", _i64),                 # 2**63 - 1: none yet
+        ("sensor_age_ns", _i64),                 # of the last accepted sample; 2**63 - 1: none yet
         ("gait_age_ns", _i64),
         ("obstacles_age_ns", _i64),
         ("deadline_misses", _u64),
@@ -257,19 +258,29 @@ class TelemetryV1(_Payload):
         ("solver_status", _u8),
         ("solve_path", _u8),
         ("solver_iterations", _u16),
-        ("pair_count", _u32),
-        ("obstacle_count", _u32),
-        ("min_distance_m", _f64),                # +inf when pair_count == 0
-        ("pair_distance_m", _f64 * MAX_PAIRS),   # m, < 0 when overlapping
+        ("pair_count", _u32),                    # pair slots: 7 + 3 * max_obstacles
+        ("obstacle_count", _u32),                # obstacle slots in use
+        ("min_distance_m", _f64),                # over evaluated pairs; +inf when none
+        ("pair_distance_m", _f64 * MAX_PAIRS),   # m, < 0 when overlapping, +inf when absent
         ("active_collision_rows", _u64),         # bit i: pair i's row active
+        ("present_collision_rows", _u64),        # bit i: pair i evaluated this tick
         ("active_lower_bounds", _u16),           # bit j: joint j at its lower qdot bound
         ("active_upper_bounds", _u16),
         ("_pad0", _u32),
+        ("receive_ns", _u32),                    # loop stages (ns)
+        ("supervise_ns", _u32),
+        ("assemble_ns", _u32),
+        ("solve_ns", _u32),
+        ("publish_ns", _u32),
+        ("_pad1", _u32),
+        ("sensor_source_timestamp_ns", _u64),    # of the snapshot the targets answer
+        ("targets_publish_timestamp_ns", _u64),  # 0: no target this tick
         ("sensor_rejects", RejectCounters),
         ("gait_rejects", RejectCounters),
         ("obstacle_rejects", RejectCounters),
         ("hold_ticks", _u64),
         ("qp_failures", _u64),
+        ("relaxed_ticks", _u64),
         ("clarabel_ticks", _u64),
         ("warm_ticks", _u64),
         ("targets_published", _u64),
@@ -281,7 +292,7 @@ class TelemetryV1(_Payload):
 # Every wire type, nested structs first (the order of the Rust layout).
 ALL_TYPES = (MessageHeader, Obstacle, RejectCounters, SensorSnapshotV1,
              GaitReferenceV1, ObstaclesV1, JointTargetsV1, LandingUpdateV1,
-             TelemetryV1)
+             TelemetryV2)
 
 
 def make_header(sequence, publisher_epoch, source_timestamp_ns, publish_timestamp_ns):

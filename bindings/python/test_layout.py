@@ -135,7 +135,7 @@ class ComparisonCanFail(unittest.TestCase):
         theirs["types"][4]["fields"][6]["scalar"] = "u64"
         del theirs["fault_flags"]["HOLD"]
         theirs["constants"]["MAX_PAIRS"] = 54
-        theirs["types"][8]["type_name"] = "sidestep::TelemetryV2"
+        theirs["types"][8]["type_name"] = "sidestep::TelemetryV1"
         self.assertEqual(len(compare(theirs, ours)), 4)
 
     def test_shape_change_is_reported(self):

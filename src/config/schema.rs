@@ -146,6 +146,14 @@ pub struct ServiceSection {
     pub gait_stale_after_s: f64,
     pub obstacles_stale_after_s: f64,
     pub joint_range_margin_rad: f64,
+    /// Largest sequence step accepted within a publisher epoch; a larger leap is
+    /// refused without becoming the reference (a poisoned counter).
+    pub max_sequence_jump: u64,
+    /// A snapshot whose joints moved faster than this many times their velocity
+    /// limit since the last accepted one is refused as implausible (≥ 1).
+    pub plausibility_margin: f64,
+    /// Joint motion always allowed between two snapshots (rad): encoder noise.
+    pub plausibility_tolerance_rad: f64,
     /// Core to pin the control thread to; −1 leaves it unpinned.
     pub cpu_core: i64,
     /// SCHED_FIFO priority 1-99; 0 leaves the default scheduler.
@@ -217,6 +225,9 @@ pub(crate) const KNOWN_KEYS: &[(&str, &[&str])] = &[
             "gait_stale_after_s",
             "obstacles_stale_after_s",
             "joint_range_margin_rad",
+            "max_sequence_jump",
+            "plausibility_margin",
+            "plausibility_tolerance_rad",
             "cpu_core",
             "fifo_priority",
             "lock_memory",

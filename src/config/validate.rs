@@ -271,6 +271,21 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
         Some(0.0),
         None,
     );
+    if sv.max_sequence_jump == 0 {
+        p.push("service.max_sequence_jump", "must be at least 1");
+    }
+    p.range(
+        "service.plausibility_margin",
+        sv.plausibility_margin,
+        Some(1.0),
+        None,
+    );
+    p.range(
+        "service.plausibility_tolerance_rad",
+        sv.plausibility_tolerance_rad,
+        Some(0.0),
+        None,
+    );
     if !(0..=99).contains(&sv.fifo_priority) {
         p.push("service.fifo_priority", "must be 0 (off) or 1..=99");
     }

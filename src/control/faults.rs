@@ -67,6 +67,12 @@ impl FaultFlags {
         self.0 & other.0 == other.0
     }
 
+    /// True when any bit of `other` is set.
+    #[must_use]
+    pub const fn intersects(self, other: Self) -> bool {
+        self.0 & other.0 != 0
+    }
+
     /// True when no bit is set.
     #[must_use]
     pub const fn is_empty(self) -> bool {

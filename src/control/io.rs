@@ -25,8 +25,11 @@ pub struct GaitInput {
     pub world_t_support_sole: Isometry3<f64>,
     /// Index of the footstep the swing leg is heading for.
     pub step_index: u32,
-    /// Eq 31 runs this swing (its planned landing would come within d_s of an obstacle).
+    /// The gait generator asks for eq 31 this swing (its planned landing comes near an
+    /// obstacle it knows); the controller also arms it on its own obstacles.
     pub landing_modification_armed: bool,
+    /// Planned landing point of the swing foot's sole, world x, y (m).
+    pub world_landing_xy_m: [f64; 2],
 }
 
 /// An oriented box obstacle in the world frame.
@@ -36,7 +39,8 @@ pub struct ObstacleBox {
     pub half_extents_m: Vector3<f64>,
 }
 
-/// A fixed-capacity obstacle list.
+/// A fixed-capacity obstacle list (up to the wire's 16; the tick picks which take
+/// its `max_obstacles` slots).
 #[derive(Clone, Copy, Debug)]
 pub struct ObstacleSet {
     boxes: [ObstacleBox; MAX_OBSTACLES_LIMIT],
@@ -113,6 +117,8 @@ pub struct TickReport {
     pub bound_active_upper: [bool; 12],
     /// Smallest distance over the present rows (m); +∞ when none.
     pub min_distance_m: f64,
+    /// Obstacle slots filled this tick (the nearest held obstacles in reach).
+    pub obstacles_used: usize,
 }
 
 /// Everything one tick writes.
@@ -151,6 +157,7 @@ impl TickOutput {
                 bound_active_lower: [false; 12],
                 bound_active_upper: [false; 12],
                 min_distance_m: f64::INFINITY,
+                obstacles_used: 0,
             },
         }
     }

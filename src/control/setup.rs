@@ -3,10 +3,14 @@
 
 use nalgebra::Vector3;
 
+use super::obstacles::bounding_radius_m;
+use super::supervisor::{Plausibility, SupervisorSettings};
 use crate::collision::{CollisionVolume, VolumeShape};
 use crate::config::schema::SegmentSection;
 use crate::config::LoadedConfig;
-use crate::model::{JointVector, LinkId, RobotModel, LEG_JOINTS};
+use crate::model::{
+    forward_kinematics, JointVector, KinematicsWorkspace, LinkId, RobotModel, LEG_JOINTS,
+};
 use crate::qp::bounds::JointLimitDamper;
 use crate::qp::tasks::ObjectiveWeights;
 use crate::qp::SolverSettings;
@@ -31,6 +35,8 @@ pub struct Segment {
     pub part: usize,
     pub link: LinkId,
     pub volume: CollisionVolume,
+    /// Radius of the sphere about the volume's core centre that holds it (m).
+    pub bounding_radius_m: f64,
 }
 
 /// What the QP row `i` stands for; row identity never changes between ticks, so the
@@ -53,7 +59,15 @@ pub struct ControllerModel {
     pub rows: Vec<RowKind>,
     pub self_pair_count: usize,
     pub obstacle_parts: Vec<usize>,
+    /// Index of the foot in [`PARTS`] (the landing test of eq 31).
+    pub foot_part: usize,
     pub max_obstacles: usize,
+    /// An obstacle whose bounding sphere is farther than this from the pelvis can
+    /// never come within d_i of a leg (m): the longest leg chain stretched, plus the
+    /// largest segment, plus d_i. Such obstacles are culled.
+    pub obstacle_reach_m: f64,
+    /// The input rules of the supervisor.
+    pub supervision: SupervisorSettings,
     pub period_s: f64,
     pub damper: VelocityDamper,
     pub joint_damper: JointLimitDamper,
@@ -110,12 +124,14 @@ impl ControllerModel {
                 .ok_or_else(|| bad("unknown link".into()))?;
             let volume = CollisionVolume::new(&shape_of(s)).map_err(|e| bad(e.to_string()))?;
             segment_index[leg][part] = segments.len();
+            let bounding_radius_m = bounding_radius_m(volume.shape());
             segments.push(Segment {
                 name: s.name.clone(),
                 leg,
                 part,
                 link,
                 volume,
+                bounding_radius_m,
             });
         }
         let find = |name: &str| segments.iter().position(|s| s.name == name);
@@ -148,6 +164,25 @@ impl ControllerModel {
             }
         }
         let jt = &c.joint_tasks;
+        let obstacle_reach_m = leg_reach_m(&robot, &segments) + c.velocity_damper.d_i_m;
+        let velocity_limit_rad_s = JointVector::repeat(c.joints.velocity_limit_rad_s);
+        let sv = &c.service;
+        let ns = |s: f64| (s * 1e9).round().max(0.0) as u64;
+        let supervision = SupervisorSettings {
+            sensor_stale_after_ns: ns(sv.stale_after_s),
+            gait_stale_after_ns: ns(sv.gait_stale_after_s),
+            obstacles_stale_after_ns: ns(sv.obstacles_stale_after_s),
+            max_sequence_jump: sv.max_sequence_jump,
+            plausibility: Plausibility {
+                velocity_limit_rad_s,
+                margin: sv.plausibility_margin,
+                tolerance_rad: sv.plausibility_tolerance_rad,
+            },
+        };
+        let foot_part = PARTS
+            .iter()
+            .position(|p| *p == "foot")
+            .unwrap_or(PARTS.len() - 1);
         Ok(Self {
             robot,
             segments,
@@ -155,7 +190,10 @@ impl ControllerModel {
             rows,
             self_pair_count,
             obstacle_parts,
+            foot_part,
             max_obstacles: c.collision.max_obstacles,
+            obstacle_reach_m,
+            supervision,
             period_s: c.robot.period_s,
             damper: VelocityDamper {
                 xi_m_s: c.velocity_damper.xi_m_s,
@@ -167,7 +205,7 @@ impl ControllerModel {
                 q_s_rad: c.joint_limit_damper.q_s_rad,
                 q_i_rad: c.joint_limit_damper.q_i_rad,
             },
-            velocity_limit_rad_s: JointVector::repeat(c.joints.velocity_limit_rad_s),
+            velocity_limit_rad_s,
             k_cart_1_s: c.cartesian.k_cart_1_s,
             w_e_default: c.cartesian.w_e_default,
             weights: ObjectiveWeights {
@@ -215,6 +253,32 @@ impl ControllerModel {
             None => format!("row{i}"),
         }
     }
+}
+
+/// Upper bound of the distance from the pelvis to any point of any segment (m), for
+/// any q: the distances between consecutive joint origins of a chain do not depend
+/// on q, so their sum (pelvis → first joint → … → sole) bounds how far a chain
+/// reaches; each segment adds its centre offset and bounding radius.
+fn leg_reach_m(robot: &RobotModel, segments: &[Segment]) -> f64 {
+    let mut kin = KinematicsWorkspace::new(robot);
+    forward_kinematics(robot, &mut kin, &JointVector::zeros());
+    let mut chain = 0.0f64;
+    for leg in 0..2 {
+        let mut length = 0.0;
+        let mut previous = nalgebra::Point3::origin();
+        for j in leg * LEG_JOINTS..(leg + 1) * LEG_JOINTS {
+            let origin = kin.joint_origin_pelvis(j);
+            length += (origin - previous).norm();
+            previous = origin;
+        }
+        length += (kin.pelvis_T_sole(leg).translation.vector - previous.coords).norm();
+        chain = chain.max(length);
+    }
+    let segment = segments
+        .iter()
+        .map(|s| s.volume.center_m().coords.norm() + s.bounding_radius_m)
+        .fold(0.0, f64::max);
+    chain + segment
 }
 
 fn shape_of(s: &SegmentSection) -> VolumeShape {

@@ -6,8 +6,11 @@
 
 use nalgebra::{Isometry3, Vector3};
 
+use super::command::{commit_target, hold, limit_velocity_change};
 use super::faults::FaultFlags;
 use super::io::{GaitInput, TickInputs, TickOutput};
+use super::landing::{landing_armed, landing_modification};
+use super::obstacles::{place_obstacles, Placement};
 use super::setup::{ControllerModel, RowKind};
 use super::workspace::TickWorkspace;
 use crate::collision::{pair_geometry_to, velocity_damper_rhs};
@@ -15,7 +18,7 @@ use crate::model::{
     forward_kinematics, manipulability_gradient_to, point_jacobian_to, sole_jacobians, JointVector,
 };
 use crate::qp::bounds::joint_bounds_to;
-use crate::qp::tasks::{cartesian_reference, joint_task_target, objective_to, Twist};
+use crate::qp::tasks::{cartesian_reference, joint_task_target, objective_to};
 use crate::qp::QpStatus;
 
 /// Runs one control tick. See the module header for the contract.
@@ -30,8 +33,22 @@ pub fn tick(
     inputs: &TickInputs<'_>,
     out: &mut TickOutput,
 ) {
+    tick_staged(model, ws, inputs, out, || {});
+}
+
+/// [`tick`], calling `on_assembled` between the assembly and the solve, so that a
+/// caller can time the two stages (the tick itself reads no clock).
+pub fn tick_staged(
+    model: &ControllerModel,
+    ws: &mut TickWorkspace,
+    inputs: &TickInputs<'_>,
+    out: &mut TickOutput,
+    mut on_assembled: impl FnMut(),
+) {
     let run = std::panic::AssertUnwindSafe(|| {
-        if let Some(assembled) = assemble(model, ws, inputs, &mut *out) {
+        let assembled = assemble(model, ws, inputs, &mut *out);
+        on_assembled();
+        if let Some(assembled) = assembled {
             solve(model, ws, &assembled, &mut *out);
         }
     });
@@ -43,12 +60,19 @@ pub fn tick(
     }
 }
 
+#[cfg(test)]
+thread_local! {
+    /// Test hook: the next tick on this thread panics inside the catch.
+    pub(crate) static PANIC_NEXT_TICK: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 /// What [`assemble`] hands to [`solve`]: the gait it used and the faults so far.
 #[derive(Clone, Copy, Debug)]
 pub struct Assembled {
     gait: GaitInput,
     q_rad: JointVector,
     faults: FaultFlags,
+    landing_armed: bool,
 }
 
 /// Steps 1-4 of the tick: validation, kinematics, distances, and the QP's data.
@@ -62,6 +86,11 @@ pub fn assemble(
     let mut faults = inputs.input_faults;
     out.report.qp = super::io::no_solve();
     out.landing_active = false;
+    out.report.obstacles_used = 0;
+    #[cfg(test)]
+    if PANIC_NEXT_TICK.with(|p| p.replace(false)) {
+        panic!("injected by a test");
+    }
 
     let Some(q) = inputs.q_rad.filter(|q| q.iter().all(|v| v.is_finite())) else {
         if inputs.q_rad.is_some() {
@@ -91,10 +120,19 @@ pub fn assemble(
             None
         }
     };
-    let constraints_ok = collision_rows(model, ws, gait, inputs, out);
+    let placement = match gait {
+        Some(g) if g.swing_leg.is_some() => place_obstacles(model, ws, g, inputs.obstacles),
+        _ => Placement::default(),
+    };
+    out.report.obstacles_used = placement.used;
+    if placement.truncated > 0 {
+        faults |= FaultFlags::OBSTACLES_TRUNCATED;
+    }
+    let constraints_ok = collision_rows(model, ws, gait, placement.used, out);
     if out.report.min_distance_m < model.damper.d_s_m {
         faults |= FaultFlags::INSIDE_SECURITY_DISTANCE;
     }
+    let armed = gait.is_some_and(|g| landing_armed(model, ws, g, inputs.obstacles));
     let Some(gait) = gait.filter(|_| constraints_ok) else {
         if !constraints_ok {
             faults |= FaultFlags::NON_FINITE;
@@ -142,10 +180,14 @@ pub fn assemble(
         &mut ws.problem.lower,
         &mut ws.problem.upper,
     );
+    let (mut lower, mut upper) = (ws.problem.lower, ws.problem.upper);
+    limit_velocity_change(model, ws, &mut lower, &mut upper);
+    (ws.problem.lower, ws.problem.upper) = (lower, upper);
     Some(Assembled {
         gait: *gait,
         q_rad: *q,
         faults,
+        landing_armed: armed,
     })
 }
 
@@ -184,31 +226,10 @@ pub fn solve(
         out.velocity_error[leg] = ws.kin.sole_jacobian(leg) * ws.x - ws.xdot[leg];
     }
     ws.qdot_previous = ws.x;
-    ws.hold_target = Some(out.q_target_rad);
+    commit_target(ws, q, &out.q_target_rad);
     record_active_set(ws, out);
-    landing_modification(model, ws, gait, out);
+    landing_modification(model, ws, gait, assembled.landing_armed, out);
     out.report.faults = faults;
-}
-
-/// Holds the last target (or the measured pose) with q̇ = 0.
-fn hold(ws: &mut TickWorkspace, q: Option<&JointVector>, faults: FaultFlags, out: &mut TickOutput) {
-    let target = ws.hold_target.or_else(|| q.copied());
-    match target {
-        Some(t) => {
-            out.q_target_rad = t;
-            ws.hold_target = Some(t);
-        }
-        // Nothing was ever measured: there is no pose to hold. Publish zeros flagged
-        // HOLD|STALE; the service never forwards a target before its first snapshot.
-        None => out.q_target_rad = JointVector::zeros(),
-    }
-    out.qdot_rad_s = JointVector::zeros();
-    out.velocity_error = [Twist::zeros(); 2];
-    ws.qdot_previous = JointVector::zeros();
-    out.report.row_active.iter_mut().for_each(|a| *a = false);
-    out.report.bound_active_lower = [false; 12];
-    out.report.bound_active_upper = [false; 12];
-    out.report.faults = faults | FaultFlags::HOLD;
 }
 
 fn gait_is_finite(g: &GaitInput) -> bool {
@@ -235,30 +256,14 @@ fn collision_rows(
     model: &ControllerModel,
     ws: &mut TickWorkspace,
     gait: Option<&GaitInput>,
-    inputs: &TickInputs<'_>,
+    obstacles_used: usize,
     out: &mut TickOutput,
 ) -> bool {
     let report = &mut out.report;
     report.min_distance_m = f64::INFINITY;
     let mut ok = true;
-    // Obstacles go into the support sole frame (paper Sec II-A.3).
+    // Obstacle slots were filled in the support sole frame (paper Sec II-A.3).
     let obstacle_leg = gait.and_then(|g| g.swing_leg.map(|s| (s, g)));
-    if let Some((_, g)) = obstacle_leg {
-        let sole_t_world = g.world_t_support_sole.inverse();
-        for (volume, obstacle) in ws
-            .obstacle_volumes
-            .iter_mut()
-            .zip(inputs.obstacles.as_slice())
-        {
-            let sole_t_box = sole_t_world * obstacle.world_t_box;
-            if volume
-                .set_oriented_box(&sole_t_box, &obstacle.half_extents_m)
-                .is_err()
-            {
-                ok = false;
-            }
-        }
-    }
     for (row, kind) in model.rows.iter().enumerate() {
         let (link_a, pose_a, volume_a, link_b, pose_b, volume_b) = match *kind {
             RowKind::SelfPair { a, b } => {
@@ -275,7 +280,7 @@ fn collision_rows(
                 )
             }
             RowKind::Obstacle { obstacle, part } => {
-                let used = obstacle < inputs.obstacles.len();
+                let used = obstacle < obstacles_used;
                 let seg = obstacle_leg
                     .filter(|_| used)
                     .and_then(|(swing, _)| model.segment_index.get(swing)?.get(part).copied())
@@ -374,36 +379,4 @@ fn record_active_set(ws: &TickWorkspace, out: &mut TickOutput) {
         report.bound_active_lower[j] = ws.solver.lower_multipliers()[j] > 0.0;
         report.bound_active_upper[j] = ws.solver.upper_multipliers()[j] > 0.0;
     }
-}
-
-/// Eq 31: D_k = D_{k−1} + Δt ė_swing (horizontal), in the world frame, only while the
-/// gait arms it for this swing. Resets when the swing targets a new footstep.
-fn landing_modification(
-    model: &ControllerModel,
-    ws: &mut TickWorkspace,
-    gait: &GaitInput,
-    out: &mut TickOutput,
-) {
-    // Eq 31 is part of the avoidance: off with the collision rows.
-    let swing = match gait.swing_leg {
-        Some(s) if gait.landing_modification_armed && model.avoidance_enabled => s,
-        _ => {
-            out.landing_shift_xy_m = [0.0; 2];
-            return;
-        }
-    };
-    if ws.landing_step != Some(gait.step_index) {
-        ws.landing_step = Some(gait.step_index);
-        ws.landing_shift_xy_m = [0.0; 2];
-    }
-    // world_R_pelvis from the planned support sole and its measured pose.
-    let pelvis_r_sole = ws.kin.pelvis_T_sole(gait.support_leg).rotation;
-    let world_r_pelvis = gait.world_t_support_sole.rotation * pelvis_r_sole.inverse();
-    let e = out.velocity_error.get(swing).copied().unwrap_or_default();
-    let e_world = world_r_pelvis * Vector3::new(e[0], e[1], e[2]);
-    ws.landing_shift_xy_m[0] += model.period_s * e_world.x;
-    ws.landing_shift_xy_m[1] += model.period_s * e_world.y;
-    out.landing_shift_xy_m = ws.landing_shift_xy_m;
-    out.landing_active = true;
-    out.landing_step_index = gait.step_index;
 }

@@ -29,8 +29,16 @@ pub struct TickWorkspace {
     pub(crate) grad_f: JointVector,
     pub(crate) qdot_previous: JointVector,
     pub(crate) x: JointVector,
-    /// Last published target: what a hold keeps commanding.
+    /// Last target: what a hold without a fresh snapshot keeps commanding.
     pub(crate) hold_target: Option<JointVector>,
+    /// The snapshot `hold_target` was built from (the velocity-change window).
+    pub(crate) last_q_used: Option<JointVector>,
+    /// Input obstacle index in each obstacle slot (valid for the slots in use).
+    pub(crate) slot_obstacle: Vec<usize>,
+    /// Scratch volume for the landing test against every held obstacle.
+    pub(crate) arming_volume: CollisionVolume,
+    /// Footstep whose swing armed eq 31 (latched until the next footstep).
+    pub(crate) armed_step: Option<u32>,
     pub(crate) landing_step: Option<u32>,
     pub(crate) landing_shift_xy_m: [f64; 2],
 }
@@ -47,6 +55,8 @@ impl TickWorkspace {
             .map(|_| CollisionVolume::new(&placeholder))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| WorkspaceError::Volume(e.to_string()))?;
+        let arming_volume = CollisionVolume::new(&placeholder)
+            .map_err(|e| WorkspaceError::Volume(e.to_string()))?;
         Ok(Self {
             kin: KinematicsWorkspace::new(&model.robot),
             problem: QpProblem::new(n_rows),
@@ -60,6 +70,10 @@ impl TickWorkspace {
             qdot_previous: JointVector::zeros(),
             x: JointVector::zeros(),
             hold_target: None,
+            last_q_used: None,
+            slot_obstacle: vec![0; model.max_obstacles],
+            arming_volume,
+            armed_step: None,
             landing_step: None,
             landing_shift_xy_m: [0.0; 2],
         })
@@ -83,6 +97,8 @@ impl TickWorkspace {
     /// Forgets the hold target and the previous solution (a fresh start).
     pub fn reset(&mut self) {
         self.hold_target = None;
+        self.last_q_used = None;
+        self.armed_step = None;
         self.qdot_previous = JointVector::zeros();
         self.landing_step = None;
         self.landing_shift_xy_m = [0.0; 2];

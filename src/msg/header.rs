@@ -68,13 +68,19 @@ impl MessageHeader {
         }
     }
 
-    /// Checks the format version and that the sample was not published before its
-    /// data was taken. Sequence and age are checked by [`super::SequenceTracker`]
-    /// and [`Self::check_fresh`].
+    /// Checks the format version, a nonzero publisher epoch, and that the sample was
+    /// not published before its data was taken. Age and sequence are judged by the
+    /// receiver's supervisor ([`crate::control::Supervisor`]).
     pub fn validate(&self) -> Result<(), RejectReason> {
         if self.format_version != FORMAT_VERSION {
             return Err(RejectReason::WrongVersion {
                 found: self.format_version,
+            });
+        }
+        if self.publisher_epoch == 0 {
+            return Err(RejectReason::OutOfRange {
+                field: MsgField::PublisherEpoch,
+                index: 0,
             });
         }
         if self.publish_timestamp_ns < self.source_timestamp_ns {
@@ -93,25 +99,13 @@ impl MessageHeader {
         let age = i128::from(now_ns) - i128::from(self.source_timestamp_ns);
         i64::try_from(age).unwrap_or(if age < 0 { i64::MIN } else { i64::MAX })
     }
-
-    /// Refuses a sample taken after `now_ns` (another clock, or corrupt) and one
-    /// older than `max_age_ns`.
-    pub fn check_fresh(&self, now_ns: u64, max_age_ns: u64) -> Result<(), RejectReason> {
-        match now_ns.checked_sub(self.source_timestamp_ns) {
-            None => Err(RejectReason::OutOfRange {
-                field: MsgField::SourceTimestamp,
-                index: 0,
-            }),
-            Some(age_ns) if age_ns > max_age_ns => Err(RejectReason::Stale { age_ns }),
-            Some(_) => Ok(()),
-        }
-    }
 }
 
 impl Default for MessageHeader {
-    /// Current format version, everything else zero.
+    /// Current format version, publisher epoch 1 (0 is never valid), everything
+    /// else zero.
     fn default() -> Self {
-        Self::new(0, 0, 0, 0)
+        Self::new(0, 1, 0, 0)
     }
 }
 
@@ -164,6 +158,18 @@ mod tests {
     }
 
     #[test]
+    fn epoch_zero_is_rejected() {
+        let h = MessageHeader::new(1, 0, 0, 0);
+        assert_eq!(
+            h.validate(),
+            Err(RejectReason::OutOfRange {
+                field: MsgField::PublisherEpoch,
+                index: 0
+            })
+        );
+    }
+
+    #[test]
     fn publish_before_source_is_rejected() {
         let h = MessageHeader::new(1, 1, 100, 99);
         assert_eq!(
@@ -185,20 +191,6 @@ mod tests {
     }
 
     proptest! {
-        #[test]
-        fn freshness_matches_age(source in any::<u64>(), now in any::<u64>(), max_age in any::<u64>()) {
-            let h = MessageHeader::new(0, 1, source, source);
-            let r = h.check_fresh(now, max_age);
-            let age = h.age_ns(now);
-            if now < source {
-                prop_assert!(age < 0);
-                prop_assert!(r.is_err());
-            } else {
-                prop_assert!(age >= 0);
-                prop_assert_eq!(r.is_ok(), now - source <= max_age);
-            }
-        }
-
         #[test]
         fn version_other_than_current_is_rejected(v in any::<u32>()) {
             let h = MessageHeader { format_version: v, ..MessageHeader::default() };

@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::{
     Contact, GaitReferenceV1, JointTargetsV1, LandingUpdateV1, Leg, MessageHeader, Obstacle,
-    ObstaclesV1, RejectCounters, SensorSnapshotV1, SolvePath, SolverStatus, Support, TelemetryV1,
+    ObstaclesV1, RejectCounters, SensorSnapshotV1, SolvePath, SolverStatus, Support, TelemetryV2,
     WireMessage, FORMAT_VERSION, MAX_JOINTS, MAX_OBSTACLES, MAX_PAIRS,
 };
 use crate::control::FaultFlags;
@@ -182,7 +182,14 @@ pub fn layout() -> Layout {
         type_layout!(
             RejectCounters,
             None,
-            [non_finite, out_of_range, wrong_version, sequence, stale,]
+            [
+                non_finite,
+                out_of_range,
+                wrong_version,
+                sequence,
+                stale,
+                implausible,
+            ]
         ),
         type_layout!(
             SensorSnapshotV1,
@@ -256,8 +263,8 @@ pub fn layout() -> Layout {
             ]
         ),
         type_layout!(
-            TelemetryV1,
-            Some(TelemetryV1::TYPE_NAME),
+            TelemetryV2,
+            Some(TelemetryV2::TYPE_NAME),
             [
                 header,
                 tick,
@@ -279,14 +286,24 @@ pub fn layout() -> Layout {
                 min_distance_m,
                 pair_distance_m,
                 active_collision_rows,
+                present_collision_rows,
                 active_lower_bounds,
                 active_upper_bounds,
                 _pad0,
+                receive_ns,
+                supervise_ns,
+                assemble_ns,
+                solve_ns,
+                publish_ns,
+                _pad1,
+                sensor_source_timestamp_ns,
+                targets_publish_timestamp_ns,
                 sensor_rejects,
                 gait_rejects,
                 obstacle_rejects,
                 hold_ticks,
                 qp_failures,
+                relaxed_ticks,
                 clarabel_ticks,
                 warm_ticks,
                 targets_published,

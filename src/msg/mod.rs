@@ -15,8 +15,7 @@
 //! Joint arrays follow `config/coman.toml`: the left leg's six joints, then the
 //! right leg's. Per-foot arrays are indexed `[left, right]`.
 //!
-//! Validation (`validate`, [`SequenceTracker`], [`MessageHeader::check_fresh`]) is
-//! hot-path code: allocation-free and panic-free on any bit pattern; a bad sample
+//! Validation (`validate`) is hot-path code: allocation-free and panic-free on any bit pattern; a bad sample
 //! yields a small `Copy` [`RejectReason`]. This module never names an iceoryx2 type
 //! other than the `ZeroCopySend` derive, and never does I/O.
 
@@ -40,7 +39,6 @@ mod limits;
 mod obstacles;
 mod reject;
 mod sensor;
-mod sequence;
 mod targets;
 mod telemetry;
 
@@ -50,14 +48,14 @@ pub use header::{fresh_publisher_epoch, MessageHeader, WireMessage};
 pub use landing::LandingUpdateV1;
 pub use limits::{JointRanges, JointRangesError};
 pub use obstacles::{Obstacle, ObstaclesV1};
-pub use reject::{MsgField, RejectCategory, RejectCounters, RejectReason};
+pub use reject::{MsgField, RejectCounters, RejectReason};
 pub use sensor::SensorSnapshotV1;
-pub use sequence::SequenceTracker;
 pub use targets::JointTargetsV1;
-pub use telemetry::TelemetryV1;
+pub use telemetry::TelemetryV2;
 
-/// Layout version of every message in this module; a receiver rejects any other
-/// value with [`RejectReason::WrongVersion`]. Bumped with the `V<n>` type names.
+/// Version of the header layout and of the validation rules every message shares; a
+/// receiver rejects any other value with [`RejectReason::WrongVersion`]. A payload's
+/// own layout version is in its type name (`TelemetryV2`), which iceoryx2 matches.
 pub const FORMAT_VERSION: u32 = 1;
 
 /// Capacity of the joint arrays (COMAN's legs use 12).

@@ -3,6 +3,8 @@
 
 use iceoryx2::prelude::ZeroCopySend;
 
+use crate::control::{RejectClass, RejectCounts};
+
 /// A validated message field, for precise reject reasons.
 #[repr(u8)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -11,6 +13,8 @@ pub enum MsgField {
     PublishTimestamp,
     /// `header.source_timestamp_ns` later than the receiver's clock.
     SourceTimestamp,
+    /// `header.publisher_epoch` (0 is never a valid epoch).
+    PublisherEpoch,
     /// `joint_count`.
     JointCount,
     /// `q_rad`.
@@ -88,6 +92,7 @@ impl MsgField {
         match self {
             Self::PublishTimestamp => "header.publish_timestamp_ns",
             Self::SourceTimestamp => "header.source_timestamp_ns",
+            Self::PublisherEpoch => "header.publisher_epoch",
             Self::JointCount => "joint_count",
             Self::QRad => "q_rad",
             Self::QdotRadS => "qdot_rad_s",
@@ -157,45 +162,18 @@ pub enum RejectReason {
         /// The count found in the sample.
         found: u32,
     },
-    /// The sequence did not increase within the publisher's epoch.
-    SequenceNotIncreasing {
-        /// Last accepted sequence of this epoch.
-        last: u64,
-        /// Sequence of the refused sample.
-        found: u64,
-    },
-    /// The sample's source timestamp is older than the receiver allows.
-    Stale {
-        /// Age at the check (ns).
-        age_ns: u64,
-    },
-}
-
-/// Coarse class of a [`RejectReason`], one telemetry counter each.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum RejectCategory {
-    /// NaN or Inf.
-    NonFinite,
-    /// Value, count, code or timestamp out of range.
-    OutOfRange,
-    /// Wrong format version.
-    WrongVersion,
-    /// Sequence not increasing.
-    Sequence,
-    /// Too old.
-    Stale,
 }
 
 impl RejectReason {
-    /// The telemetry counter this reason goes to.
+    /// The reject counter this reason goes to. (Age, sequence and plausibility are
+    /// judged by the controller's supervisor, not by the message: see
+    /// [`crate::control::Supervisor`].)
     #[must_use]
-    pub const fn category(self) -> RejectCategory {
+    pub const fn category(self) -> RejectClass {
         match self {
-            Self::WrongVersion { .. } => RejectCategory::WrongVersion,
-            Self::NonFinite { .. } => RejectCategory::NonFinite,
-            Self::OutOfRange { .. } | Self::BadCount { .. } => RejectCategory::OutOfRange,
-            Self::SequenceNotIncreasing { .. } => RejectCategory::Sequence,
-            Self::Stale { .. } => RejectCategory::Stale,
+            Self::WrongVersion { .. } => RejectClass::WrongVersion,
+            Self::NonFinite { .. } => RejectClass::NonFinite,
+            Self::OutOfRange { .. } | Self::BadCount { .. } => RejectClass::OutOfRange,
         }
     }
 }
@@ -215,31 +193,33 @@ impl core::fmt::Display for RejectReason {
                 write!(f, "value out of range in {}[{index}]", field.name())
             }
             Self::BadCount { field, found } => write!(f, "bad {} {found}", field.name()),
-            Self::SequenceNotIncreasing { last, found } => {
-                write!(f, "sequence {found} does not increase past {last}")
-            }
-            Self::Stale { age_ns } => write!(f, "sample {age_ns} ns old"),
         }
     }
 }
 
-/// Rejected samples of one input channel, per category (totals since start).
+/// Rejected samples of one input channel, per reason (totals since start); the
+/// wire form of [`RejectCounts`].
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ZeroCopySend)]
 pub struct RejectCounters {
-    /// Samples with NaN or Inf.
+    /// Samples with NaN or Inf in a used float.
     pub non_finite: u64,
     /// Samples with a value, count, code or timestamp out of range.
     pub out_of_range: u64,
     /// Samples with a wrong format version.
     pub wrong_version: u64,
-    /// Samples whose sequence did not increase.
+    /// Samples whose sequence did not increase, or leapt more than
+    /// `service.max_sequence_jump` ahead, within their publisher epoch.
     pub sequence: u64,
-    /// Samples (or ticks without a fresh sample) refused as too old.
+    /// Samples older than the channel's `stale_after` on arrival, plus one each time
+    /// the kept sample aged past it because nothing newer was accepted.
     pub stale: u64,
+    /// Snapshots whose joints moved further than the velocity limits allow since the
+    /// last accepted one (encoder glitches); always 0 for gait and obstacles.
+    pub implausible: u64,
 }
 
-const _: () = assert!(core::mem::size_of::<RejectCounters>() == 40);
+const _: () = assert!(core::mem::size_of::<RejectCounters>() == 48);
 
 impl RejectCounters {
     /// All counters zero.
@@ -251,22 +231,11 @@ impl RejectCounters {
             wrong_version: 0,
             sequence: 0,
             stale: 0,
+            implausible: 0,
         }
     }
 
-    /// Counts one rejected sample (saturating).
-    pub fn record(&mut self, reason: RejectReason) {
-        let counter = match reason.category() {
-            RejectCategory::NonFinite => &mut self.non_finite,
-            RejectCategory::OutOfRange => &mut self.out_of_range,
-            RejectCategory::WrongVersion => &mut self.wrong_version,
-            RejectCategory::Sequence => &mut self.sequence,
-            RejectCategory::Stale => &mut self.stale,
-        };
-        *counter = counter.saturating_add(1);
-    }
-
-    /// Sum over every category (saturating).
+    /// Sum over every reason (saturating).
     #[must_use]
     pub const fn total(&self) -> u64 {
         self.non_finite
@@ -274,6 +243,20 @@ impl RejectCounters {
             .saturating_add(self.wrong_version)
             .saturating_add(self.sequence)
             .saturating_add(self.stale)
+            .saturating_add(self.implausible)
+    }
+}
+
+impl From<&RejectCounts> for RejectCounters {
+    fn from(c: &RejectCounts) -> Self {
+        Self {
+            non_finite: c.non_finite,
+            out_of_range: c.out_of_range,
+            wrong_version: c.wrong_version,
+            sequence: c.sequence,
+            stale: c.stale,
+            implausible: c.implausible,
+        }
     }
 }
 
@@ -282,45 +265,49 @@ mod tests {
     use super::*;
 
     #[test]
-    fn record_counts_each_category_once() {
-        let reasons = [
-            RejectReason::WrongVersion { found: 7 },
-            RejectReason::NonFinite {
-                field: MsgField::QRad,
-                index: 3,
-            },
-            RejectReason::OutOfRange {
-                field: MsgField::QRad,
-                index: 3,
-            },
-            RejectReason::BadCount {
-                field: MsgField::JointCount,
-                found: 99,
-            },
-            RejectReason::SequenceNotIncreasing { last: 5, found: 5 },
-            RejectReason::Stale { age_ns: 1 },
+    fn reasons_map_to_their_counter() {
+        let cases = [
+            (
+                RejectReason::WrongVersion { found: 7 },
+                RejectClass::WrongVersion,
+            ),
+            (
+                RejectReason::NonFinite {
+                    field: MsgField::QRad,
+                    index: 3,
+                },
+                RejectClass::NonFinite,
+            ),
+            (
+                RejectReason::OutOfRange {
+                    field: MsgField::QRad,
+                    index: 3,
+                },
+                RejectClass::OutOfRange,
+            ),
+            (
+                RejectReason::BadCount {
+                    field: MsgField::JointCount,
+                    found: 99,
+                },
+                RejectClass::OutOfRange,
+            ),
         ];
-        let mut c = RejectCounters::zeroed();
-        for r in reasons {
-            c.record(r);
+        for (reason, class) in cases {
+            assert_eq!(reason.category(), class, "{reason}");
         }
-        assert_eq!(c.non_finite, 1);
-        assert_eq!(c.out_of_range, 2);
-        assert_eq!(c.wrong_version, 1);
-        assert_eq!(c.sequence, 1);
-        assert_eq!(c.stale, 1);
-        assert_eq!(c.total(), reasons.len() as u64);
     }
 
     #[test]
-    fn counters_saturate() {
-        let mut c = RejectCounters {
-            stale: u64::MAX,
-            ..RejectCounters::zeroed()
-        };
-        c.record(RejectReason::Stale { age_ns: 0 });
-        assert_eq!(c.stale, u64::MAX);
-        assert_eq!(c.total(), u64::MAX);
+    fn counts_cross_to_the_wire_unchanged() {
+        let mut c = RejectCounts::default();
+        for class in crate::control::ALL_REJECT_CLASSES {
+            c.record(class);
+        }
+        c.record(RejectClass::Implausible);
+        let w = RejectCounters::from(&c);
+        assert_eq!(w.implausible, 2);
+        assert_eq!(w.total(), 7);
     }
 
     #[test]

@@ -31,6 +31,10 @@ pub fn gait_input_from_sample(sample: &GaitSample) -> GaitInput {
         world_t_support_sole: sample.world_T_support_sole,
         step_index: u32::try_from(sample.step_index).unwrap_or(u32::MAX),
         landing_modification_armed: sample.landing_modification_armed,
+        world_landing_xy_m: [
+            sample.landing_target_world_m.x,
+            sample.landing_target_world_m.y,
+        ],
     }
 }
 

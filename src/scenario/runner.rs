@@ -20,6 +20,9 @@ pub struct RunOptions {
     pub tracking: Tracking,
     /// Keep every tick's inputs (measured q and gait input) for replay in benches.
     pub record_inputs: bool,
+    /// The obstacles reach only the controller, as perception publishes them: the
+    /// gait generator plans (and arms eq 31) without knowing them.
+    pub obstacles_to_controller_only: bool,
 }
 
 impl Default for RunOptions {
@@ -28,6 +31,7 @@ impl Default for RunOptions {
             avoidance: true,
             tracking: Tracking::Perfect,
             record_inputs: false,
+            obstacles_to_controller_only: false,
         }
     }
 }
@@ -88,10 +92,21 @@ pub fn run_scenario(
         ));
     }
     let model = &*controller;
-    let mut gait = GaitGenerator::new(spec).map_err(|e| e.to_string())?;
+    let all_obstacles = GaitGenerator::new(spec)
+        .map_err(|e| e.to_string())?
+        .obstacles()
+        .to_vec();
+    let mut gait = if options.obstacles_to_controller_only {
+        let mut blind = spec.clone();
+        blind.obstacles.clear();
+        GaitGenerator::new(&blind)
+    } else {
+        GaitGenerator::new(spec)
+    }
+    .map_err(|e| e.to_string())?;
     let mut ws = TickWorkspace::new(model).map_err(|e| e.to_string())?;
     let mut out = TickOutput::new(model.n_rows());
-    let obstacles = obstacle_set_from(gait.obstacles());
+    let obstacles = obstacle_set_from(&all_obstacles);
     let planned_footsteps = gait.planned_footsteps().to_vec();
     let initial_footsteps = [gait.initial_footstep(0), gait.initial_footstep(1)];
     let first_support = 1 - spec.feet.first_swing_leg.index();
@@ -186,7 +201,7 @@ pub fn run_scenario(
         planned_footsteps,
         final_footsteps: gait.footsteps().to_vec(),
         initial_footsteps,
-        obstacles: gait.obstacles().to_vec(),
+        obstacles: all_obstacles,
         landings,
         metrics: Metrics::default(),
         d_s_m: model.damper.d_s_m,

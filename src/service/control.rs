@@ -1,6 +1,7 @@
 //! `sidestep control`: the real-time service. One thread, pinned, every port made
-//! before the first tick; each tick reads the newest inputs, validates them, runs
-//! the pure tick and publishes joint targets, landing updates and telemetry.
+//! before the first tick; each tick polls the newest inputs, lets the pure
+//! supervisor decide the fault rules, runs the pure tick and publishes joint
+//! targets, landing updates and telemetry: poll → supervise → tick → publish.
 //!
 //! The loop never allocates (measured every tick by the counting allocator of the
 //! `sidestep` binary, and published), never waits on a WaitSet, never writes a file.
@@ -14,17 +15,18 @@ use super::convert::{
     gait_input_from_msg, joints_from_snapshot, landing_from_output, obstacle_set_from_msg,
     targets_from_output, wire_solve_path, wire_solver_status,
 };
-use super::input::InputChannel;
+use super::input::{poll_of, InputChannel};
 use crate::config::LoadedConfig;
 use crate::control::{
-    tick, ControllerModel, FaultFlags, GaitInput, ObstacleSet, TickInputs, TickOutput,
-    TickWorkspace,
+    tick_staged, ControlCounters, ControllerModel, GaitInput, ObstacleSet, RejectCounts,
+    Supervisor, SupervisorInputs, SupervisorReport, TickOutput, TickWorkspace,
 };
 use crate::ipc::{self, IpcNode, LatestPublisher};
 use crate::model::JointVector;
 use crate::msg::{
     fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, LandingUpdateV1,
-    MessageHeader, ObstaclesV1, SensorSnapshotV1, TelemetryV1, MAX_PAIRS,
+    MessageHeader, ObstaclesV1, RejectCounters, SensorSnapshotV1, TelemetryV2, WireMessage,
+    MAX_PAIRS,
 };
 use crate::qp::SolvePath;
 use crate::rt::{self, DeadlineAccounting, PeriodicTimer, RtConfig, TickTiming};
@@ -35,7 +37,8 @@ pub struct ControlOptions {
     pub prefix: String,
     /// Stop after this many ticks (None: until SIGINT/SIGTERM).
     pub max_ticks: Option<u64>,
-    /// Tick period (ns); the config's period unless overridden.
+    /// Tick period (ns): both the timer's and the tick's integration step Δt (the
+    /// config's `robot.period_s` unless overridden).
     pub period_ns: u64,
     /// Before the first tick, wait this long (s) for the sensor and gait publishers
     /// so their shared memory is mapped outside the loop (0: don't wait).
@@ -44,51 +47,28 @@ pub struct ControlOptions {
 }
 
 /// What the service did, printed (and written as JSON) at exit.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct ControlSummary {
     pub ticks: u64,
     pub targets_published: u64,
     pub deadline_misses: u64,
     pub missed_cycles: u64,
-    pub hold_ticks: u64,
-    pub stale_sensor_ticks: u64,
-    pub qp_failures: u64,
-    pub clarabel_ticks: u64,
-    pub warm_ticks: u64,
+    /// The supervisor's outcome totals (holds, stale ticks, QP failures, paths).
+    #[serde(flatten)]
+    pub outcome: ControlCounters,
     pub allocation_counting: bool,
     pub allocations_other_ticks: u64,
     pub allocations_clarabel_ticks: u64,
     /// The first ticks that allocated: (tick, allocations, reached Clarabel).
     pub allocating_ticks: Vec<(u64, u64, bool)>,
-    pub sensor_rejects: RejectSummary,
-    pub gait_rejects: RejectSummary,
-    pub obstacle_rejects: RejectSummary,
-    pub min_distance_m: f64,
+    pub sensor_rejects: RejectCounts,
+    pub gait_rejects: RejectCounts,
+    pub obstacle_rejects: RejectCounts,
+    /// Samples received per channel (valid or not): sensors, gait, obstacles.
+    pub received: [u64; 3],
     pub worst_compute_ns: u64,
     pub worst_wake_latency_ns: i64,
     pub rt_warnings: Vec<String>,
-}
-
-/// Rejected samples of one channel by reason.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct RejectSummary {
-    pub non_finite: u64,
-    pub out_of_range: u64,
-    pub wrong_version: u64,
-    pub sequence: u64,
-    pub stale: u64,
-}
-
-impl From<&crate::msg::RejectCounters> for RejectSummary {
-    fn from(c: &crate::msg::RejectCounters) -> Self {
-        Self {
-            non_finite: c.non_finite,
-            out_of_range: c.out_of_range,
-            wrong_version: c.wrong_version,
-            sequence: c.sequence,
-            stale: c.stale,
-        }
-    }
 }
 
 /// How many allocating ticks the summary lists.
@@ -100,14 +80,26 @@ struct Stamped<T: ipc::IpcPayload> {
     sequence: u64,
 }
 
-impl<T: ipc::IpcPayload + crate::msg::WireMessage> Stamped<T> {
-    fn send(&mut self, epoch: u64, source_ns: u64, sample: &mut T) {
+impl<T: ipc::IpcPayload + WireMessage> Stamped<T> {
+    /// Stamps and sends; returns the publish timestamp.
+    fn send(&mut self, epoch: u64, source_ns: u64, sample: &mut T) -> u64 {
         self.sequence += 1;
-        *sample.header_mut() =
-            MessageHeader::new(self.sequence, epoch, source_ns, rt::monotonic_ns());
+        let now = rt::monotonic_ns();
+        *sample.header_mut() = MessageHeader::new(self.sequence, epoch, source_ns, now);
         // A failed send (no shared memory left) is not retried: the next tick sends anew.
         let _ = self.port.publish(sample);
+        now
     }
+}
+
+/// Wall-clock stamps of the loop's stages within one tick (ns).
+#[derive(Clone, Copy, Debug, Default)]
+struct Stages {
+    received: u64,
+    supervised: u64,
+    assembled: u64,
+    solved: u64,
+    published: u64,
 }
 
 /// The service: model, workspace, ports and message buffers, all made in `new`.
@@ -115,55 +107,53 @@ pub struct ControlService {
     model: ControllerModel,
     ws: TickWorkspace,
     out: TickOutput,
+    supervisor: Supervisor,
+    report: SupervisorReport,
     sensors: InputChannel<SensorSnapshotV1>,
     gait: InputChannel<GaitReferenceV1>,
     obstacles: InputChannel<ObstaclesV1>,
     targets_port: Stamped<JointTargetsV1>,
     landing_port: Stamped<LandingUpdateV1>,
-    telemetry_port: Stamped<TelemetryV1>,
+    telemetry_port: Stamped<TelemetryV2>,
     ranges: JointRanges,
-    q: JointVector,
-    gait_input: GaitInput,
-    obstacle_set: ObstacleSet,
+    q_in: JointVector,
+    gait_in: GaitInput,
+    obstacles_in: ObstacleSet,
     targets: JointTargetsV1,
     landing: LandingUpdateV1,
-    telemetry: TelemetryV1,
+    telemetry: TelemetryV2,
     epoch: u64,
     summary: ControlSummary,
+    stages: Stages,
+    targets_publish_ns: u64,
     period_ns: u64,
-    ever_measured: bool,
     last_deadline_missed: bool,
     // Field order is drop order: ports above, the node last.
     _node: IpcNode,
 }
 
-fn secs_to_ns(s: f64) -> u64 {
-    (s * 1e9).round().max(0.0) as u64
-}
-
 impl ControlService {
-    /// Builds everything the loop needs and opens every port.
+    /// Builds everything the loop needs and opens every port. The model integrates
+    /// with the service's period (`options.period_ns`), the same the timer uses.
     pub fn new(loaded: &LoadedConfig, options: &ControlOptions) -> Result<Self, String> {
-        let model = ControllerModel::from_config(loaded).map_err(|e| e.to_string())?;
+        let mut model = ControllerModel::from_config(loaded).map_err(|e| e.to_string())?;
+        model.period_s = options.period_ns as f64 * 1e-9;
         let ws = TickWorkspace::new(&model).map_err(|e| e.to_string())?;
         let out = TickOutput::new(model.n_rows());
+        let supervisor = Supervisor::new(&model.supervision);
         let node = IpcNode::new(&options.prefix, "sidestep_control").map_err(|e| e.to_string())?;
-        let svc = &loaded.config.service;
         let e = |e: ipc::IpcError| e.to_string();
         let sensors = InputChannel::new(
             node.subscriber(&ipc::SENSORS).map_err(e)?,
             SensorSnapshotV1::zeroed(),
-            secs_to_ns(svc.stale_after_s),
         );
         let gait = InputChannel::new(
             node.subscriber(&ipc::GAIT_REF).map_err(e)?,
             GaitReferenceV1::zeroed(),
-            secs_to_ns(svc.gait_stale_after_s),
         );
         let obstacles = InputChannel::new(
             node.subscriber(&ipc::OBSTACLES).map_err(e)?,
             ObstaclesV1::zeroed(),
-            secs_to_ns(svc.obstacles_stale_after_s),
         );
         let targets_port = Stamped {
             port: node.publisher(&ipc::JOINT_TARGETS).map_err(e)?,
@@ -178,14 +168,36 @@ impl ControlService {
             sequence: 0,
         };
         let ranges = super::accepted_joint_ranges(&model)?;
-        let mut telemetry = TelemetryV1::zeroed();
-        telemetry.period_ns = options.period_ns;
-        telemetry.pair_count = u32::try_from(model.n_rows().min(MAX_PAIRS)).unwrap_or(0);
+        let telemetry = TelemetryV2 {
+            period_ns: options.period_ns,
+            pair_count: u32::try_from(model.n_rows().min(MAX_PAIRS)).unwrap_or(0),
+            ..TelemetryV2::default()
+        };
         Ok(Self {
-            gait_input: crate::scenario::gait_input_from_sample(&Default::default()),
+            gait_in: crate::scenario::gait_input_from_sample(&Default::default()),
+            summary: ControlSummary {
+                ticks: 0,
+                targets_published: 0,
+                deadline_misses: 0,
+                missed_cycles: 0,
+                outcome: *supervisor.counters(),
+                allocation_counting: false,
+                allocations_other_ticks: 0,
+                allocations_clarabel_ticks: 0,
+                allocating_ticks: Vec::with_capacity(ALLOCATING_TICKS_KEPT),
+                sensor_rejects: RejectCounts::default(),
+                gait_rejects: RejectCounts::default(),
+                obstacle_rejects: RejectCounts::default(),
+                received: [0; 3],
+                worst_compute_ns: 0,
+                worst_wake_latency_ns: 0,
+                rt_warnings: Vec::new(),
+            },
             model,
             ws,
             out,
+            supervisor,
+            report: SupervisorReport::default(),
             sensors,
             gait,
             obstacles,
@@ -193,29 +205,26 @@ impl ControlService {
             landing_port,
             telemetry_port,
             ranges,
-            q: JointVector::zeros(),
-            obstacle_set: ObstacleSet::default(),
+            q_in: JointVector::zeros(),
+            obstacles_in: ObstacleSet::default(),
             targets: JointTargetsV1::zeroed(),
             landing: LandingUpdateV1::zeroed(),
             telemetry,
             epoch: fresh_publisher_epoch(),
-            summary: ControlSummary {
-                min_distance_m: f64::INFINITY,
-                allocating_ticks: Vec::with_capacity(ALLOCATING_TICKS_KEPT),
-                ..Default::default()
-            },
+            stages: Stages::default(),
+            targets_publish_ns: 0,
             period_ns: options.period_ns,
-            ever_measured: false,
             last_deadline_missed: false,
             _node: node,
         })
     }
 
-    /// Connects every port to the peers present, waiting up to `timeout_s` for a
-    /// first sensor and gait sample: mapping a peer's shared memory allocates, and
-    /// must happen before the loop. Returns whether both inputs were seen.
-    pub fn connect(&mut self, timeout_s: f64, stop: &AtomicBool) -> bool {
-        let deadline = rt::monotonic_ns() + secs_to_ns(timeout_s);
+    /// Connects every port to the peers present, waiting up to `timeout_s` until a
+    /// sensor and a gait sample (valid or not) have been received: mapping a peer's
+    /// shared memory allocates, and must happen before the loop. Returns the names of
+    /// the channels that delivered nothing (empty when both did).
+    pub fn connect(&mut self, timeout_s: f64, stop: &AtomicBool) -> Vec<&'static str> {
+        let deadline = rt::monotonic_ns() + (timeout_s * 1e9).round().max(0.0) as u64;
         loop {
             for ok in [
                 self.sensors.update_connections(),
@@ -227,12 +236,20 @@ impl ControlService {
             ] {
                 let _ = ok;
             }
-            let ranges = &self.ranges;
-            let (s, _) = self.sensors.poll(|m| m.validate(ranges));
-            let (g, now) = self.gait.poll(|m| m.validate());
-            let _ = self.obstacles.poll(|m| m.validate());
-            if (s.fresh && g.fresh) || now >= deadline || stop.load(Ordering::Relaxed) {
-                return s.fresh && g.fresh;
+            let _ = self.sensors.receive();
+            let _ = self.gait.receive();
+            let _ = self.obstacles.receive();
+            let now = rt::monotonic_ns();
+            let missing: Vec<&'static str> = [
+                (self.sensors.received(), "sensors"),
+                (self.gait.received(), "gait_ref"),
+            ]
+            .into_iter()
+            .filter(|(n, _)| *n == 0)
+            .map(|(_, name)| name)
+            .collect();
+            if missing.is_empty() || now >= deadline || stop.load(Ordering::Relaxed) {
+                return missing;
             }
             rt::sleep_until_ns(now + 1_000_000);
         }
@@ -240,11 +257,15 @@ impl ControlService {
 
     /// Runs until `stop` is set or `max_ticks` have run. Enters RT mode first.
     pub fn run(&mut self, options: &ControlOptions, stop: &AtomicBool) -> ControlSummary {
-        if options.connect_timeout_s > 0.0 && !self.connect(options.connect_timeout_s, stop) {
-            eprintln!(
-                "sidestep control: warning: no sensor or gait sample within {} s; starting anyway (peers connecting later cost one allocation burst each)",
-                options.connect_timeout_s
-            );
+        if options.connect_timeout_s > 0.0 {
+            let missing = self.connect(options.connect_timeout_s, stop);
+            if !missing.is_empty() {
+                eprintln!(
+                    "sidestep control: warning: nothing received on {} within {} s; starting anyway (a publisher connecting later costs one allocation burst)",
+                    missing.join(" and "),
+                    options.connect_timeout_s
+                );
+            }
         }
         let report = rt::enter_rt(&options.rt);
         self.summary.rt_warnings = report.warnings.iter().map(|w| w.to_string()).collect();
@@ -285,120 +306,91 @@ impl ControlService {
         s.worst_compute_ns = d.worst_compute_ns;
         s.worst_wake_latency_ns = d.worst_wake_latency_ns;
         s.allocation_counting = counting_active();
-        s.sensor_rejects = (&self.sensors.rejects).into();
-        s.gait_rejects = (&self.gait.rejects).into();
-        s.obstacle_rejects = (&self.obstacles.rejects).into();
+        s.outcome = *self.supervisor.counters();
+        s.sensor_rejects = *self.supervisor.sensor_rejects();
+        s.gait_rejects = *self.supervisor.gait_rejects();
+        s.obstacle_rejects = *self.supervisor.obstacle_rejects();
+        s.received = [
+            self.sensors.received(),
+            self.gait.received(),
+            self.obstacles.received(),
+        ];
         s.targets_published = self.targets_port.sequence;
         self.summary.clone()
     }
 
-    /// One tick of I/O around the pure tick. Returns whether Clarabel was called.
+    /// One tick: poll → supervise → tick → publish. Returns whether Clarabel was called.
     fn step(&mut self, timing: &TickTiming) -> bool {
-        let mut faults = FaultFlags::NONE;
-        if self.last_deadline_missed {
-            faults |= FaultFlags::DEADLINE_MISS;
-        }
         let ranges = &self.ranges;
-        let (s, t_sensor) = self.sensors.poll(|m| m.validate(ranges));
-        let (g, t_gait) = self.gait.poll(|m| m.validate());
-        let (o, now) = self.obstacles.poll(|m| m.validate());
-        for (rejected, flag) in [
-            (s.rejected, FaultFlags::SENSOR_REJECTED),
-            (g.rejected, FaultFlags::GAIT_REJECTED),
-            (o.rejected, FaultFlags::OBSTACLES_REJECTED),
-        ] {
-            if rejected {
-                faults |= flag;
-            }
-        }
-        let q = if s.fresh {
-            joints_from_snapshot(self.sensors.sample(), &mut self.q);
-            self.ever_measured = true;
-            Some(&self.q)
-        } else {
-            faults |= FaultFlags::STALE_SENSOR;
-            self.summary.stale_sensor_ticks += 1;
-            None
-        };
-        let gait = if g.fresh {
-            self.gait_input = gait_input_from_msg(self.gait.sample());
-            Some(&self.gait_input)
-        } else {
-            None
-        };
-        if o.fresh {
-            if !obstacle_set_from_msg(
-                self.obstacles.sample(),
-                self.model.max_obstacles,
-                &mut self.obstacle_set,
-            ) {
-                faults |= FaultFlags::OBSTACLES_TRUNCATED;
-            }
-        } else {
-            if !self.obstacle_set.is_empty() {
-                faults |= FaultFlags::STALE_OBSTACLES;
-            }
-            self.obstacle_set.clear();
-        }
-        let inputs = TickInputs {
-            q_rad: q,
+        let sensor = poll_of(
+            self.sensors.receive(),
+            |m| m.validate(ranges),
+            joints_from_snapshot,
+            &mut self.q_in,
+        );
+        let gait = poll_of(
+            self.gait.receive(),
+            GaitReferenceV1::validate,
+            |m, g| *g = gait_input_from_msg(m),
+            &mut self.gait_in,
+        );
+        let obstacles = poll_of(
+            self.obstacles.receive(),
+            ObstaclesV1::validate,
+            obstacle_set_from_msg,
+            &mut self.obstacles_in,
+        );
+        // The clock is read after the receives: a sample published a moment ago is
+        // never taken for one from the future.
+        let now_ns = rt::monotonic_ns();
+        let stages = &mut self.stages;
+        stages.received = now_ns;
+        let (inputs, report) = self.supervisor.supervise(&SupervisorInputs {
+            now_ns,
+            sensor,
             gait,
-            obstacles: &self.obstacle_set,
-            input_faults: faults,
-        };
-        tick(&self.model, &mut self.ws, &inputs, &mut self.out);
-        let report = &self.out.report;
-        let reached_clarabel = report.qp.path == SolvePath::Clarabel || report.qp.iterations > 0;
-        let sm = &mut self.summary;
-        match report.qp.path {
-            SolvePath::Warm | SolvePath::WarmCorrected => sm.warm_ticks += 1,
-            SolvePath::Clarabel => sm.clarabel_ticks += 1,
-            SolvePath::Failed => {}
-        }
-        if report.faults.contains(FaultFlags::HOLD) {
-            sm.hold_ticks += 1;
-        }
-        if report.faults.0
-            & (FaultFlags::QP_INFEASIBLE
-                | FaultFlags::QP_NUMERICAL_ERROR
-                | FaultFlags::QP_ITERATION_LIMIT)
-                .0
-            != 0
-        {
-            sm.qp_failures += 1;
-        }
-        sm.min_distance_m = sm.min_distance_m.min(report.min_distance_m);
+            obstacles,
+            previous_deadline_missed: self.last_deadline_missed,
+        });
+        stages.supervised = rt::monotonic_ns();
+        let mut assembled_ns = 0;
+        tick_staged(&self.model, &mut self.ws, &inputs, &mut self.out, || {
+            assembled_ns = rt::monotonic_ns();
+        });
+        stages.assembled = assembled_ns;
+        stages.solved = rt::monotonic_ns();
+        self.report = report;
+
+        let qp = self.out.report.qp;
+        let reached_clarabel = qp.path == SolvePath::Clarabel || qp.iterations > 0;
         // No target before the first valid snapshot: there is no pose to hold yet.
-        if self.ever_measured {
-            targets_from_output(
-                &self.out,
-                timing.tick,
-                self.sensors.header().sequence,
-                &mut self.targets,
-            );
-            self.targets_port
-                .send(self.epoch, timing.wake_ns, &mut self.targets);
+        let stamp = self.supervisor.sensor_stamp();
+        self.targets_publish_ns = 0;
+        if let Some(stamp) = stamp {
+            targets_from_output(&self.out, timing.tick, stamp.sequence, &mut self.targets);
+            self.targets_publish_ns =
+                self.targets_port
+                    .send(self.epoch, timing.wake_ns, &mut self.targets);
         }
         if self.out.landing_active {
             landing_from_output(
                 &self.out,
-                self.gait_input.swing_leg.unwrap_or(0),
+                self.gait_in.swing_leg.unwrap_or(0),
                 timing.tick,
                 &mut self.landing,
             );
             self.landing_port
                 .send(self.epoch, timing.wake_ns, &mut self.landing);
         }
-        let t = &mut self.telemetry;
-        t.sensor_age_ns = self.sensors.age_ns(t_sensor);
-        t.gait_age_ns = self.gait.age_ns(t_gait);
-        t.obstacles_age_ns = self.obstacles.age_ns(now);
+        self.stages.published = rt::monotonic_ns();
+        self.supervisor
+            .record_outcome(&self.report, &self.out, stamp.is_some());
         reached_clarabel
     }
 
     fn publish_telemetry(&mut self, timing: &TickTiming, record: &rt::TickRecord, end_ns: u64) {
         let report = &self.out.report;
-        let sm = &self.summary;
+        let counters = self.supervisor.counters();
         let t = &mut self.telemetry;
         t.tick = timing.tick;
         t.wake_latency_ns = timing.wake_latency_ns;
@@ -406,29 +398,41 @@ impl ControlService {
         t.end_to_deadline_ns = record.end_minus_deadline_ns.saturating_neg();
         t.deadline_misses += u64::from(record.deadline_missed);
         t.missed_cycles += record.missed_cycles;
+        t.sensor_age_ns = self.report.sensor.age_ns;
+        t.gait_age_ns = self.report.gait.age_ns;
+        t.obstacles_age_ns = self.report.obstacles.age_ns;
         t.fault_flags = report.faults.0;
-        let held = report.faults.contains(FaultFlags::HOLD);
+        let held = report.faults.contains(crate::control::FaultFlags::HOLD);
         t.solve_path = wire_solve_path(report.qp.path, held);
         t.solver_status = wire_solver_status(
             report.qp.status,
             report.qp.path != SolvePath::Failed || report.qp.iterations > 0,
         );
         t.solver_iterations = u16::try_from(report.qp.iterations).unwrap_or(u16::MAX);
-        t.obstacle_count = u32::try_from(self.obstacle_set.len()).unwrap_or(0);
+        t.obstacle_count = u32::try_from(report.obstacles_used).unwrap_or(0);
         t.min_distance_m = report.min_distance_m;
-        let mut active = 0u64;
-        for (i, slot) in t.pair_distance_m.iter_mut().enumerate() {
-            let present = report.row_present.get(i).copied().unwrap_or(false);
-            *slot = if present {
-                report.row_distance_m.get(i).copied().unwrap_or(0.0)
+        let (mut active, mut present) = (0u64, 0u64);
+        let pairs = usize::try_from(t.pair_count).unwrap_or(0);
+        for (i, slot) in t.pair_distance_m.iter_mut().enumerate().take(pairs) {
+            let here = report.row_present.get(i).copied().unwrap_or(false);
+            *slot = if here {
+                report
+                    .row_distance_m
+                    .get(i)
+                    .copied()
+                    .unwrap_or(f64::INFINITY)
             } else {
-                0.0
+                f64::INFINITY
             };
+            if here && i < 64 {
+                present |= 1 << i;
+            }
             if report.row_active.get(i).copied().unwrap_or(false) && i < 64 {
                 active |= 1 << i;
             }
         }
         t.active_collision_rows = active;
+        t.present_collision_rows = present;
         let bits = |b: &[bool; 12]| {
             b.iter()
                 .enumerate()
@@ -436,16 +440,25 @@ impl ControlService {
         };
         t.active_lower_bounds = bits(&report.bound_active_lower);
         t.active_upper_bounds = bits(&report.bound_active_upper);
-        t.sensor_rejects = self.sensors.rejects;
-        t.gait_rejects = self.gait.rejects;
-        t.obstacle_rejects = self.obstacles.rejects;
-        t.hold_ticks = sm.hold_ticks;
-        t.qp_failures = sm.qp_failures;
-        t.clarabel_ticks = sm.clarabel_ticks;
-        t.warm_ticks = sm.warm_ticks;
+        let st = &self.stages;
+        let span = |a: u64, b: u64| u32::try_from(b.saturating_sub(a)).unwrap_or(u32::MAX);
+        t.receive_ns = span(timing.wake_ns, st.received);
+        t.supervise_ns = span(st.received, st.supervised);
+        t.assemble_ns = span(st.supervised, st.assembled);
+        t.solve_ns = span(st.assembled, st.solved);
+        t.publish_ns = span(st.solved, st.published);
+        t.sensor_source_timestamp_ns = self.supervisor.sensor_stamp().map_or(0, |s| s.source_ns);
+        t.targets_publish_timestamp_ns = self.targets_publish_ns;
+        t.sensor_rejects = RejectCounters::from(self.supervisor.sensor_rejects());
+        t.gait_rejects = RejectCounters::from(self.supervisor.gait_rejects());
+        t.obstacle_rejects = RejectCounters::from(self.supervisor.obstacle_rejects());
+        t.hold_ticks = counters.hold_ticks;
+        t.qp_failures = counters.qp_failures;
+        t.clarabel_ticks = counters.clarabel_ticks;
+        t.warm_ticks = counters.warm_ticks;
         t.targets_published = self.targets_port.sequence;
-        t.allocations_other_ticks = sm.allocations_other_ticks;
-        t.allocations_clarabel_ticks = sm.allocations_clarabel_ticks;
+        t.allocations_other_ticks = self.summary.allocations_other_ticks;
+        t.allocations_clarabel_ticks = self.summary.allocations_clarabel_ticks;
         self.telemetry_port
             .send(self.epoch, timing.wake_ns, &mut self.telemetry);
     }

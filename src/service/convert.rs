@@ -73,6 +73,7 @@ pub fn gait_input_from_msg(m: &GaitReferenceV1) -> GaitInput {
         world_t_support_sole: iso(&m.world_p_support_sole_m, &m.world_q_support_sole),
         step_index: m.step_index,
         landing_modification_armed: m.landing_modification_armed != 0,
+        world_landing_xy_m: m.world_landing_xy_m,
     }
 }
 
@@ -90,23 +91,17 @@ pub fn obstacles_msg_from(boxes: &[crate::gait::ObstacleBox], out: &mut Obstacle
     }
 }
 
-/// A validated obstacle message into the tick's fixed-capacity set; returns false
-/// when more obstacles arrived than fit (the first ones are kept).
-pub fn obstacle_set_from_msg(m: &ObstaclesV1, capacity: usize, out: &mut ObstacleSet) -> bool {
+/// A validated obstacle message into the tick's obstacle set (every used entry: the
+/// set holds as many as the message; the tick picks the nearest for its slots).
+pub fn obstacle_set_from_msg(m: &ObstaclesV1, out: &mut ObstacleSet) {
     out.clear();
-    let mut all = true;
-    for (i, o) in m.used().iter().enumerate() {
-        if i >= capacity {
-            all = false;
-            break;
-        }
+    for o in m.used() {
         let h = o.half_extents_m;
-        all &= out.push(ObstacleBox {
+        let _ = out.push(ObstacleBox {
             world_t_box: iso(&o.world_p_center_m, &o.world_q),
             half_extents_m: Vector3::new(h[0], h[1], h[2]),
         });
     }
-    all
 }
 
 /// Joint angles of a validated snapshot (the first 12 joints).

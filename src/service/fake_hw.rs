@@ -81,7 +81,7 @@ pub fn run_fake_hw(
         GaitReferenceV1::zeroed(),
     );
     let mut target_q = model.stance_rad;
-    let mut target_seq = msg::SequenceTracker::new();
+    let mut target_seq = crate::control::SequenceRule::new(super::MAX_SEQUENCE_JUMP);
     let epoch = fresh_publisher_epoch();
     let dt_s = options.period_ns as f64 * 1e-9;
     let mut summary = FakeHwSummary::default();
@@ -92,17 +92,18 @@ pub fn run_fake_hw(
     while !stop.load(Ordering::Relaxed) && summary.published < max {
         let timing = timer.wait_next();
         if let Ok(true) = targets_port.receive_latest(&mut targets) {
+            let h = targets.header;
             match targets
                 .validate(&ranges)
-                .and_then(|()| target_seq.accept(&targets.header))
+                .map(|()| target_seq.accept(h.publisher_epoch, h.sequence))
             {
-                Ok(()) => {
+                Ok(true) => {
                     summary.targets_received += 1;
                     for (i, q) in targets.q_target_rad.iter().take(N_JOINTS).enumerate() {
                         target_q[i] = *q;
                     }
                 }
-                Err(_) => summary.targets_rejected += 1,
+                Ok(false) | Err(_) => summary.targets_rejected += 1,
             }
         }
         plant.step(robot, &target_q, dt_s);

@@ -11,7 +11,6 @@ use crate::gait::{GaitGenerator, GaitSample, ScenarioSpec};
 use crate::ipc::{self, IpcNode};
 use crate::msg::{
     fresh_publisher_epoch, GaitReferenceV1, LandingUpdateV1, MessageHeader, ObstaclesV1,
-    SequenceTracker,
 };
 use crate::rt::{self, PeriodicTimer};
 use crate::scenario::{support_leg, LandingFollower};
@@ -52,7 +51,7 @@ pub fn run_gait(
     );
     obstacles_msg_from(gait.obstacles(), &mut obstacles);
     let mut follower = LandingFollower::default();
-    let mut landing_seq = SequenceTracker::new();
+    let mut landing_seq = crate::control::SequenceRule::new(super::MAX_SEQUENCE_JUMP);
     let mut summary = GaitSummary::default();
     let mut timer = PeriodicTimer::new(period_ns, rt::monotonic_ns() + period_ns);
     let linger_ticks = (linger_s / spec.timing.period_s).round() as u64;
@@ -61,10 +60,11 @@ pub fn run_gait(
     while !stop.load(Ordering::Relaxed) {
         let timing = timer.wait_next();
         if let Ok(true) = landing_port.receive_latest(&mut landing) {
+            let h = landing.header;
             let ok = landing
                 .validate()
-                .and_then(|()| landing_seq.accept(&landing.header));
-            if ok.is_ok() && landing.active != 0 {
+                .is_ok_and(|()| landing_seq.accept(h.publisher_epoch, h.sequence));
+            if ok && landing.active != 0 {
                 let d = follower.increment(landing.step_index, landing.world_shift_xy_m);
                 if gait
                     .apply_landing_update(landing.step_index as usize, &Vector2::new(d[0], d[1]))
@@ -75,7 +75,7 @@ pub fn run_gait(
                 } else {
                     summary.landing_rejected += 1;
                 }
-            } else if ok.is_err() {
+            } else if !ok {
                 summary.landing_rejected += 1;
             }
         }

@@ -10,6 +10,11 @@ pub mod fake_hw;
 pub mod gait_node;
 pub mod input;
 
+/// Largest sequence leap the service's own receivers (fake-hw's targets, the gait
+/// node's landing updates) accept within a publisher epoch; the controller's is
+/// `service.max_sequence_jump`.
+pub const MAX_SEQUENCE_JUMP: u64 = 1000;
+
 /// The joint ranges a wire sample may carry: the URDF limits widened by
 /// `service.joint_range_margin_rad`, velocities up to 10× the velocity limit (a
 /// measured velocity may overshoot the command; a real fault is far beyond).

@@ -4,5 +4,6 @@
 //! Used in-process by the scenario runner and over IPC by `sidestep fake-hw`.
 
 mod plant;
+pub mod rng;
 
 pub use plant::{KinematicPlant, PlantSettings, Tracking};

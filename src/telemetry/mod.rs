@@ -1,6 +1,6 @@
 //! telemetry: the engine of `sidestep monitor`.
 //!
-//! Reads every `TelemetryV1` sample the controller publishes (one per tick),
+//! Reads every `TelemetryV2` sample the controller publishes (one per tick),
 //! keeps HdrHistograms of compute time, wake latency, slack to the deadline
 //! and input ages ([`Monitor`]), counts ticks, telemetry gaps, deadline
 //! misses, faults and solve paths, and writes, periodically and at exit:

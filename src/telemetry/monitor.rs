@@ -10,7 +10,7 @@ use super::summary::{
     SUMMARY_FORMAT,
 };
 use crate::control::FaultFlags;
-use crate::msg::{SolvePath, SolverStatus, TelemetryV1};
+use crate::msg::{SolvePath, SolverStatus, TelemetryV2};
 
 const FAULT_COUNT: usize = FaultFlags::NAMES.len();
 const PATH_COUNT: usize = SolvePath::ALL.len() + 1;
@@ -78,9 +78,9 @@ impl Monitor {
         }
     }
 
-    /// Folds one sample in. Invalid samples (`TelemetryV1::validate`) are
+    /// Folds one sample in. Invalid samples (`TelemetryV2::validate`) are
     /// counted and otherwise ignored.
-    pub fn record(&mut self, t: &TelemetryV1) {
+    pub fn record(&mut self, t: &TelemetryV2) {
         self.samples.received += 1;
         if t.validate().is_err() {
             self.samples.invalid += 1;
@@ -132,7 +132,7 @@ impl Monitor {
 
     /// Tick bookkeeping: gaps inside a run, a new run on a new epoch or a
     /// tick going backwards.
-    fn track_ticks(&mut self, t: &TelemetryV1, missed: bool) {
+    fn track_ticks(&mut self, t: &TelemetryV2, missed: bool) {
         let epoch = t.header.publisher_epoch;
         match &mut self.segment {
             Some(seg) if seg.epoch == epoch && t.tick > seg.last_tick => {

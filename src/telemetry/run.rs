@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::monitor::Monitor;
 use super::summary::MonitorSummary;
 use crate::ipc::{self, IpcNode, LatestSubscriber, PortFault};
-use crate::msg::TelemetryV1;
+use crate::msg::TelemetryV2;
 use crate::rt::{monotonic_ns, sleep_until_ns};
 
 /// Polling period of the loop (ns): 20 ms, four ticks of 5 ms; the
@@ -55,7 +55,7 @@ pub fn run_monitor(
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let node = IpcNode::new(prefix, NODE_NAME).map_err(|e| e.to_string())?;
     let mut subscriber = node
-        .subscriber::<TelemetryV1>(&ipc::TELEMETRY)
+        .subscriber::<TelemetryV2>(&ipc::TELEMETRY)
         .map_err(|e| e.to_string())?;
     let dump_every_ns = if dump_every_s.is_finite() && dump_every_s > 0.0 {
         (dump_every_s * 1e9) as u64
@@ -63,7 +63,7 @@ pub fn run_monitor(
         0
     };
     let mut monitor = Monitor::new();
-    let mut sample = TelemetryV1::zeroed();
+    let mut sample = TelemetryV2::zeroed();
     let mut receive_faults = 0u64;
     let mut dumps = 0u64;
     let mut dump_failures = 0u64;
@@ -107,9 +107,9 @@ pub fn run_monitor(
 
 /// Takes every queued sample (at most [`MAX_DRAIN_PER_POLL`]) into `monitor`.
 fn drain(
-    subscriber: &mut LatestSubscriber<TelemetryV1>,
+    subscriber: &mut LatestSubscriber<TelemetryV2>,
     monitor: &mut Monitor,
-    sample: &mut TelemetryV1,
+    sample: &mut TelemetryV2,
 ) -> Result<(), PortFault> {
     for _ in 0..MAX_DRAIN_PER_POLL {
         if !subscriber.receive_next(sample)? {

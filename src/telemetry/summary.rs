@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::metric::LatencyHistogram;
 use crate::msg::RejectCounters;
-use crate::msg::TelemetryV1;
+use crate::msg::TelemetryV2;
 
 /// Value of [`MonitorSummary::format`].
 pub const SUMMARY_FORMAT: &str = "sidestep-monitor-summary/1";
@@ -58,7 +58,7 @@ pub struct MonitorSummary {
 pub struct SampleCounts {
     /// Samples taken from the queue.
     pub received: u64,
-    /// Samples that failed `TelemetryV1::validate` (counted, not recorded).
+    /// Samples that failed `TelemetryV2::validate` (counted, not recorded).
     pub invalid: u64,
     /// Valid samples recorded (`received − invalid`).
     pub recorded: u64,
@@ -227,8 +227,8 @@ pub struct ControllerTotals {
     pub obstacle_rejects: Rejects,
 }
 
-impl From<&TelemetryV1> for ControllerTotals {
-    fn from(t: &TelemetryV1) -> Self {
+impl From<&TelemetryV2> for ControllerTotals {
+    fn from(t: &TelemetryV2) -> Self {
         Self {
             deadline_misses: t.deadline_misses,
             missed_cycles: t.missed_cycles,

@@ -85,6 +85,7 @@ fn run_one(
             avoidance,
             tracking,
             record_inputs: false,
+            obstacles_to_controller_only: false,
         },
     )?;
     let mut files = write_outputs(&run, &args.out).map_err(|e| e.to_string())?;

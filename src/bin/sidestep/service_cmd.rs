@@ -66,9 +66,9 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
         summary.ticks,
         summary.targets_published,
         summary.deadline_misses,
-        summary.hold_ticks,
+        summary.outcome.hold_ticks,
         summary.allocations_clarabel_ticks,
-        summary.clarabel_ticks,
+        summary.outcome.clarabel_ticks,
         summary.allocations_other_ticks
     );
     Ok(())

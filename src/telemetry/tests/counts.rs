@@ -4,10 +4,10 @@ use proptest::prelude::*;
 
 use super::stream::{arb_tick, publish, Tick};
 use crate::control::FaultFlags;
-use crate::msg::{SolvePath, TelemetryV1};
+use crate::msg::{SolvePath, TelemetryV2};
 use crate::telemetry::{Metric, Monitor, MonitorSummary};
 
-fn run(samples: &[(TelemetryV1, bool)]) -> MonitorSummary {
+fn run(samples: &[(TelemetryV2, bool)]) -> MonitorSummary {
     let mut m = Monitor::new();
     for (t, delivered) in samples {
         if *delivered {
@@ -25,8 +25,8 @@ fn exact_quantile(sorted: &[u64], q: f64) -> u64 {
 
 /// Checks every count of `s` against the delivered part of `samples`,
 /// computed here from the samples alone.
-fn check(samples: &[(TelemetryV1, bool)], s: &MonitorSummary) -> Result<(), TestCaseError> {
-    let got: Vec<&TelemetryV1> = samples.iter().filter(|(_, d)| *d).map(|(t, _)| t).collect();
+fn check(samples: &[(TelemetryV2, bool)], s: &MonitorSummary) -> Result<(), TestCaseError> {
+    let got: Vec<&TelemetryV2> = samples.iter().filter(|(_, d)| *d).map(|(t, _)| t).collect();
     prop_assert_eq!(s.samples.received, got.len() as u64);
     prop_assert_eq!(s.samples.recorded, got.len() as u64);
     prop_assert_eq!(s.samples.invalid, 0);
@@ -41,13 +41,13 @@ fn check(samples: &[(TelemetryV1, bool)], s: &MonitorSummary) -> Result<(), Test
         .iter()
         .filter(|(t, _)| t.tick >= first.tick && t.tick <= last.tick)
         .collect();
-    let lost: Vec<&TelemetryV1> = span.iter().filter(|(_, d)| !*d).map(|(t, _)| t).collect();
+    let lost: Vec<&TelemetryV2> = span.iter().filter(|(_, d)| !*d).map(|(t, _)| t).collect();
     prop_assert_eq!(s.samples.ticks_seen, last.tick - first.tick + 1);
     prop_assert_eq!(s.samples.gaps, lost.len() as u64);
     prop_assert_eq!(s.samples.first_tick, Some(first.tick));
     prop_assert_eq!(s.samples.last_tick, Some(last.tick));
 
-    let misses = |v: &[&TelemetryV1]| v.iter().filter(|t| t.end_to_deadline_ns < 0).count() as u64;
+    let misses = |v: &[&TelemetryV2]| v.iter().filter(|t| t.end_to_deadline_ns < 0).count() as u64;
     let d = &s.deadline;
     prop_assert_eq!(d.misses_from_samples, misses(&got));
     prop_assert_eq!(d.misses_reported, last.deadline_misses);

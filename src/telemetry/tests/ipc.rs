@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use super::stream::{publish, temp_dir, Tick};
 use crate::ipc::{self, IpcNode};
-use crate::msg::TelemetryV1;
+use crate::msg::TelemetryV2;
 use crate::telemetry::{
     parse_hgrm, parse_hgrm_footer, run_monitor, Metric, MonitorSummary, SUMMARY_FILE,
 };
@@ -30,9 +30,9 @@ fn run_monitor_sees_every_sample_and_writes_the_files() {
     for i in (50..SAMPLES).step_by(97) {
         ticks[i].end_to_deadline_ns = -(i as i64);
     }
-    let samples: Vec<TelemetryV1> = publish(&ticks, 11).into_iter().map(|(t, _)| t).collect();
+    let samples: Vec<TelemetryV2> = publish(&ticks, 11).into_iter().map(|(t, _)| t).collect();
     let node = IpcNode::new(&prefix, "ut_mon_pub").unwrap();
-    let mut publisher = node.publisher::<TelemetryV1>(&ipc::TELEMETRY).unwrap();
+    let mut publisher = node.publisher::<TelemetryV2>(&ipc::TELEMETRY).unwrap();
     // Until the monitor's subscriber is connected, tick 0 reaches nobody;
     // repeat it until it is delivered once.
     let mut waited_ms = 0;

@@ -1,4 +1,4 @@
-//! A synthetic controller: per-tick values in, the `TelemetryV1` stream it
+//! A synthetic controller: per-tick values in, the `TelemetryV2` stream it
 //! would publish out (running totals included), and temp directories.
 
 use std::path::PathBuf;
@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use proptest::prelude::*;
 
 use crate::control::FaultFlags;
-use crate::msg::{MessageHeader, SolvePath, TelemetryV1};
+use crate::msg::{MessageHeader, SolvePath, TelemetryV2};
 
 /// Control period of the synthetic controller (ns).
 pub(super) const PERIOD_NS: u64 = 5_000_000;
@@ -75,13 +75,13 @@ pub(super) fn arb_tick() -> impl Strategy<Value = Tick> {
 
 /// The samples the controller publishes for `ticks` under `epoch`, each with
 /// its `delivered` flag.
-pub(super) fn publish(ticks: &[Tick], epoch: u64) -> Vec<(TelemetryV1, bool)> {
-    let mut t = TelemetryV1 {
+pub(super) fn publish(ticks: &[Tick], epoch: u64) -> Vec<(TelemetryV2, bool)> {
+    let mut t = TelemetryV2 {
         period_ns: PERIOD_NS,
         pair_count: 7,
         sensor_age_ns: 1_000_000,
         gait_age_ns: 2_000_000,
-        ..TelemetryV1::default()
+        ..TelemetryV2::default()
     };
     ticks
         .iter()

@@ -1,0 +1,13 @@
+//! The one seeded random generator of the crate (fault injection, the soak, tests):
+//! rand's xorshift, reproducible across platforms and versions for a given seed.
+
+pub use rand::{RngExt, SeedableRng};
+
+/// A small, fast, seedable generator; the same seed gives the same stream.
+pub type SeededRng = rand_xorshift::XorShiftRng;
+
+/// A generator seeded with `seed`.
+#[must_use]
+pub fn seeded(seed: u64) -> SeededRng {
+    SeededRng::seed_from_u64(seed)
+}
