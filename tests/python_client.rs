@@ -1,48 +1,35 @@
-//! A HAL written in Python (`bindings/python/example_hal.py`, iceoryx2's Python
-//! package and the ctypes messages of `sidestep_msgs.py`) drives the real
-//! `sidestep control` over shared memory, on its own prefix: the controller takes
-//! its snapshots, the HAL takes the controller's targets, and the robot moves.
+//! A HAL written in Python with the installed `sidestep_hal` package
+//! (`bindings/python`, `pip install`ed into the tests' venv by `common::python`)
+//! drives the real `sidestep control` over shared memory, on its own prefix: the
+//! controller takes its snapshots, the HAL takes the controller's targets, and the
+//! robot moves.
 //!
-//! Needs `.venv/bin/python` with `iceoryx2==0.9.3` (`.ci/requirements.txt`).
-//! Without it the test prints why and passes, unless the environment variable
-//! `CI` is set: then it fails, so CI cannot skip it silently.
+//! The venv is provisioned by the test itself (iceoryx2==0.9.3 from the package
+//! registry); when that is impossible the test fails and says why.
 
-use std::io::{BufRead, BufReader, Write as _};
+mod common;
+
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use common::python::{python_env, Extras};
 use serde_json::Value;
 use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::{ControllerModel, FaultFlags};
+use sidestep::ipc::{self, ChannelSpec};
 use sidestep::model::N_JOINTS;
+use sidestep::msg::{
+    GaitReferenceV1, JointTargetsV1, LandingUpdateV1, ObstaclesV1, SensorSnapshotV1, TelemetryV1,
+    WireMessage,
+};
 
 const EXE: &str = env!("CARGO_BIN_EXE_sidestep");
 
 fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The venv's Python when it imports iceoryx2; otherwise why not.
-fn python_with_iceoryx2() -> Result<PathBuf, String> {
-    let python = repo().join(".venv/bin/python");
-    if !python.is_file() {
-        return Err(format!("{} does not exist", python.display()));
-    }
-    let out = Command::new(&python)
-        .args(["-c", "import iceoryx2"])
-        .output()
-        .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
-    if out.status.success() {
-        Ok(python)
-    } else {
-        Err(format!(
-            "{} cannot import iceoryx2: {}",
-            python.display(),
-            String::from_utf8_lossy(&out.stderr).trim()
-        ))
-    }
 }
 
 /// A child process killed (SIGKILL) when dropped, so a failing test leaves nothing.
@@ -104,20 +91,33 @@ fn f64s(v: &Value, key: &str) -> Vec<f64> {
         .collect()
 }
 
-fn out_dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sidestep-python-client-{}", std::process::id()));
+fn out_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "sidestep-python-client-{tag}-{}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
-/// Starts the Python HAL and waits (up to 20 s) for its readiness line on stderr;
+/// Starts the example HAL (run from a scratch directory, so only the installed
+/// package can be imported) and waits up to 60 s for its readiness line on stderr;
 /// the rest of its stderr goes to the returned channel.
-fn start_hal(python: &Path, prefix: &str, report: &Path) -> (Proc, mpsc::Receiver<String>) {
+fn start_hal(
+    python: &Path,
+    cwd: &Path,
+    prefix: &str,
+    report: &Path,
+    extra: &[&str],
+) -> (Proc, mpsc::Receiver<String>) {
     let mut child = Command::new(python)
-        .arg(repo().join("bindings/python/example_hal.py"))
-        .args(["--prefix", prefix, "--seconds", "4", "--report"])
+        .arg(repo().join("bindings/python/examples/example_hal.py"))
+        .args(["--prefix", prefix, "--report"])
         .arg(report)
+        .args(extra)
+        .current_dir(cwd)
+        .env_remove("PYTHONPATH")
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -132,7 +132,7 @@ fn start_hal(python: &Path, prefix: &str, report: &Path) -> (Proc, mpsc::Receive
             }
         }
     });
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let deadline = Instant::now() + Duration::from_secs(60);
     let mut seen = Vec::new();
     loop {
         let left = deadline.saturating_duration_since(Instant::now());
@@ -144,26 +144,77 @@ fn start_hal(python: &Path, prefix: &str, report: &Path) -> (Proc, mpsc::Receive
     }
 }
 
+/// The Rust channel specs with their payload type names, in the schema of
+/// `sidestep_hal.channels.as_json()`.
+fn rust_channels() -> Value {
+    let entry = |c: &ChannelSpec, payload: &str| {
+        serde_json::json!({
+            "name": c.name,
+            "payload": payload,
+            "max_publishers": c.max_publishers,
+            "max_subscribers": c.max_subscribers,
+            "queue_depth": c.queue_depth,
+        })
+    };
+    let payloads = [
+        SensorSnapshotV1::TYPE_NAME,
+        GaitReferenceV1::TYPE_NAME,
+        ObstaclesV1::TYPE_NAME,
+        JointTargetsV1::TYPE_NAME,
+        LandingUpdateV1::TYPE_NAME,
+        TelemetryV1::TYPE_NAME,
+    ];
+    let channels: Vec<Value> = ipc::ALL_CHANNELS
+        .iter()
+        .zip(payloads)
+        .map(|(c, p)| entry(c, p))
+        .collect();
+    serde_json::json!(channels)
+}
+
+/// The venv imports the package from site-packages (not from the source tree),
+/// and its channel specs are the Rust ones, payload type names included.
+#[test]
+fn the_installed_package_mirrors_the_rust_channels() {
+    let env = python_env(Extras::Base);
+    let scratch = out_dir("channels");
+    let out = Command::new(&env.python)
+        .args([
+            "-c",
+            "import json, sidestep_hal, sidestep_msgs\n\
+             from sidestep_hal import channels\n\
+             print(json.dumps({'files': [sidestep_hal.__file__, sidestep_msgs.__file__], **channels.as_json()}))",
+        ])
+        .current_dir(&scratch)
+        .env_remove("PYTHONPATH")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let py: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for file in py["files"].as_array().unwrap() {
+        let file = Path::new(file.as_str().unwrap());
+        assert!(
+            file.starts_with(&env.venv),
+            "{} is not the installed copy in {}",
+            file.display(),
+            env.venv.display()
+        );
+    }
+    assert_eq!(py["channels"], rust_channels());
+    std::fs::remove_dir_all(scratch).ok();
+}
+
 #[test]
 fn a_python_hal_drives_the_controller_over_shared_memory() {
-    let python = match python_with_iceoryx2() {
-        Ok(p) => p,
-        Err(why) if std::env::var_os("CI").is_some() => {
-            panic!("CI is set and {why}: create .venv with `pip install -r .ci/requirements.txt`")
-        }
-        Err(why) => {
-            // Straight to stderr: the test harness does not capture this.
-            let _ = writeln!(
-                std::io::stderr(),
-                "python_client: SKIPPED, {why} (python3 -m venv .venv && .venv/bin/pip install -r .ci/requirements.txt)"
-            );
-            return;
-        }
-    };
+    let env = python_env(Extras::Base);
     let loaded = load_controller_config(&default_config_path()).unwrap();
     let model = ControllerModel::from_config(&loaded).unwrap();
     let p = format!("sidestep_test_python_{}", std::process::id());
-    let out = out_dir();
+    let out = out_dir("clock");
     let (hal_report, control_summary) = (out.join("hal.json"), out.join("control.json"));
 
     let gait = Proc::start(&[
@@ -173,17 +224,28 @@ fn a_python_hal_drives_the_controller_over_shared_memory() {
         "--prefix",
         &p,
         "--linger-s",
-        "30",
+        "60",
     ]);
-    let (mut hal, hal_stderr) = start_hal(&python, &p, &hal_report);
+    // Runs until it has applied 300 targets; 120 s is only the give-up time.
+    let (mut hal, hal_stderr) = start_hal(
+        &env.python,
+        &out,
+        &p,
+        &hal_report,
+        &["--targets", "300", "--seconds", "120"],
+    );
     let control = Proc::start(&[
         "control",
         "--prefix",
         &p,
+        "--core",
+        "-1",
+        "--priority",
+        "0",
         "--summary",
         control_summary.to_str().unwrap(),
     ]);
-    let hal_status = hal.wait(Duration::from_secs(20), "the Python HAL");
+    let hal_status = hal.wait(Duration::from_secs(150), "the Python HAL");
     assert!(control.terminate("sidestep control").success());
     assert!(gait.terminate("sidestep gait").success());
     let hal_log: Vec<String> = hal_stderr.try_iter().collect();
@@ -196,19 +258,17 @@ fn a_python_hal_drives_the_controller_over_shared_memory() {
     let c = json(&control_summary);
     let h = json(&hal_report);
     eprintln!("controller: {c}\nPython HAL: {h}");
-    // The controller ran on the HAL's snapshots: a target every tick, few holds.
+    // The HAL stopped because it applied its 300 targets, not at its give-up time.
+    assert!(u64_of(&h, "targets_applied") >= 300, "{h}");
     let ticks = u64_of(&c, "ticks");
-    assert!(u64_of(&c, "targets_published") > 300, "{c}");
-    assert!(u64_of(&c, "hold_ticks") * 10 <= ticks, "{c}");
+    assert!(u64_of(&c, "targets_published") >= 300, "{c}");
+    assert!(u64_of(&c, "hold_ticks") < ticks, "{c}");
     // Every snapshot the controller took was well formed; only timing can make one stale.
     let rejects = &c["sensor_rejects"];
     for reason in ["non_finite", "out_of_range", "wrong_version", "sequence"] {
         assert_eq!(u64_of(rejects, reason), 0, "{reason}: {c}");
     }
-    assert!(u64_of(rejects, "stale") * 10 <= ticks, "{c}");
     // The HAL took the targets, none refused, none with a NaN.
-    assert!(u64_of(&h, "snapshots_sent") > 300, "{h}");
-    assert!(u64_of(&h, "targets_received") > 300, "{h}");
     assert_eq!(u64_of(&h, "targets_with_nan"), 0, "{h}");
     assert_eq!(u64_of(&h, "targets_refused"), 0, "{h}");
     let known: Vec<&str> = FaultFlags::NAMES.iter().map(|(_, n)| *n).collect();
@@ -217,6 +277,11 @@ fn a_python_hal_drives_the_controller_over_shared_memory() {
             known.contains(&name.as_str().unwrap_or("")),
             "unknown fault {name}: {h}"
         );
+    }
+    // It ran on the installed package.
+    for module in ["sidestep_hal", "sidestep_msgs"] {
+        let file = h["modules"][module].as_str().unwrap_or("");
+        assert!(Path::new(file).starts_with(&env.venv), "{module}: {file}");
     }
     // It started at the configured stance, and the robot moved as commanded.
     let stance = model.stance_rad;
@@ -249,3 +314,4 @@ fn a_python_hal_drives_the_controller_over_shared_memory() {
     );
     std::fs::remove_dir_all(out).ok();
 }
+

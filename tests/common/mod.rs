@@ -1,0 +1,5 @@
+//! Helpers shared by the integration tests (`mod common;` in each test file that
+//! needs one). Each test binary compiles its own copy and uses part of it.
+#![allow(dead_code)]
+
+pub mod python;
