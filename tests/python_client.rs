@@ -315,3 +315,70 @@ fn a_python_hal_drives_the_controller_over_shared_memory() {
     std::fs::remove_dir_all(out).ok();
 }
 
+/// `sidestep control --trigger sensor` ticks on the Python HAL's `sensors_ready`
+/// notifications: in lockstep (the HAL publishes snapshot k, waits for the target
+/// computed from k, applies it, repeats) for 1000 ticks, every target answers its
+/// own snapshot and the loop allocates nothing outside Clarabel.
+#[test]
+fn the_sensor_trigger_runs_a_python_hal_in_lockstep_for_1000_ticks() {
+    let env = python_env(Extras::Base);
+    let p = format!("sidestep_test_python_lockstep_{}", std::process::id());
+    let out = out_dir("lockstep");
+    let (hal_report, control_summary) = (out.join("hal.json"), out.join("control.json"));
+    let gait = Proc::start(&[
+        "gait",
+        "--scenario",
+        "cross_legged",
+        "--prefix",
+        &p,
+        "--linger-s",
+        "120",
+    ]);
+    let (mut hal, hal_stderr) = start_hal(
+        &env.python,
+        &out,
+        &p,
+        &hal_report,
+        &["--lockstep", "--targets", "1000", "--seconds", "240"],
+    );
+    let control = Proc::start(&[
+        "control",
+        "--prefix",
+        &p,
+        "--trigger",
+        "sensor",
+        "--core",
+        "-1",
+        "--priority",
+        "0",
+        "--summary",
+        control_summary.to_str().unwrap(),
+    ]);
+    let hal_status = hal.wait(Duration::from_secs(300), "the Python HAL");
+    assert!(control.terminate("sidestep control").success());
+    assert!(gait.terminate("sidestep gait").success());
+    let hal_log: Vec<String> = hal_stderr.try_iter().collect();
+    assert!(
+        hal_status.success(),
+        "the Python HAL failed: {hal_status}\n{}",
+        hal_log.join("\n")
+    );
+    let c = json(&control_summary);
+    let h = json(&hal_report);
+    eprintln!("controller: {c}\nPython HAL: {h}");
+    assert!(u64_of(&h, "targets_applied") >= 1000, "{h}");
+    // In lockstep each applied target is the answer to the snapshot just sent.
+    assert!(u64_of(&h, "targets_for_their_snapshot") >= 1000, "{h}");
+    assert_eq!(u64_of(&h, "targets_refused"), 0, "{h}");
+    assert_eq!(u64_of(&h, "targets_with_nan"), 0, "{h}");
+    assert_eq!(c["trigger"], "sensor", "{c}");
+    assert!(u64_of(&c["pacing"], "event_ticks") >= 1000, "{c}");
+    assert_eq!(u64_of(&c["pacing"], "wait_errors"), 0, "{c}");
+    assert!(c["allocation_counting"].as_bool().unwrap_or(false), "{c}");
+    assert_eq!(u64_of(&c, "allocations_other_ticks"), 0, "{c}");
+    let rejects = &c["sensor_rejects"];
+    for reason in ["non_finite", "out_of_range", "wrong_version", "sequence"] {
+        assert_eq!(u64_of(rejects, reason), 0, "{reason}: {c}");
+    }
+    std::fs::remove_dir_all(out).ok();
+}

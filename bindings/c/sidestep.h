@@ -242,7 +242,7 @@ typedef struct SidestepTelemetryV1 {
     uint64_t active_collision_rows;              /* bit i: pair i's row active */
     uint16_t active_lower_bounds;                /* bit j: joint j at its lower qdot bound */
     uint16_t active_upper_bounds;                /* bit j: joint j at its upper qdot bound */
-    uint32_t _pad0;
+    uint32_t snapshot_to_target_ns;              /* target publish - snapshot source (ns), 0: no target */
     SidestepRejectCounters sensor_rejects;
     SidestepRejectCounters gait_rejects;
     SidestepRejectCounters obstacle_rejects;

@@ -264,7 +264,7 @@ class TelemetryV1(_Payload):
         ("active_collision_rows", _u64),         # bit i: pair i's row active
         ("active_lower_bounds", _u16),           # bit j: joint j at its lower qdot bound
         ("active_upper_bounds", _u16),
-        ("_pad0", _u32),
+        ("snapshot_to_target_ns", _u32),         # target publish - snapshot source (ns); 0: none
         ("sensor_rejects", RejectCounters),
         ("gait_rejects", RejectCounters),
         ("obstacle_rejects", RejectCounters),

@@ -281,7 +281,7 @@ pub fn layout() -> Layout {
                 active_collision_rows,
                 active_lower_bounds,
                 active_upper_bounds,
-                _pad0,
+                snapshot_to_target_ns,
                 sensor_rejects,
                 gait_rejects,
                 obstacle_rejects,

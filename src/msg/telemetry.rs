@@ -63,8 +63,10 @@ pub struct TelemetryV1 {
     pub active_lower_bounds: u16,
     /// Bit j set when joint j's upper velocity bound is active.
     pub active_upper_bounds: u16,
-    /// Explicit padding, zero.
-    pub _pad0: u32,
+    /// Snapshot-to-target latency (ns): publish time of this tick's joint target
+    /// minus the source time of the snapshot it was computed from, saturating at
+    /// `u32::MAX` (4.29 s); 0 when the tick published no target. (Was padding.)
+    pub snapshot_to_target_ns: u32,
     /// Rejected sensor snapshots per reason (total).
     pub sensor_rejects: RejectCounters,
     /// Rejected gait references per reason (total).
@@ -145,7 +147,7 @@ impl TelemetryV1 {
             active_collision_rows: 0,
             active_lower_bounds: 0,
             active_upper_bounds: 0,
-            _pad0: 0,
+            snapshot_to_target_ns: 0,
             sensor_rejects: RejectCounters::zeroed(),
             gait_rejects: RejectCounters::zeroed(),
             obstacle_rejects: RejectCounters::zeroed(),

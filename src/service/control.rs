@@ -2,6 +2,9 @@
 //! before the first tick; each tick reads the newest inputs, validates them, runs
 //! the pure tick and publishes joint targets, landing updates and telemetry.
 //!
+//! Ticks are released by a [`Pacer`]: the controller's clock (`--trigger clock`)
+//! or the HAL's `sensors_ready` event (`--trigger sensor`, see `pacing`).
+//!
 //! The loop never allocates (measured every tick by the counting allocator of the
 //! `sidestep` binary, and published), never waits on a WaitSet, never writes a file.
 
@@ -15,12 +18,13 @@ use super::convert::{
     targets_from_output, wire_solve_path, wire_solver_status,
 };
 use super::input::InputChannel;
+use super::pacing::{Pacer, PacingCounts, SensorPacer, Trigger};
 use crate::config::LoadedConfig;
 use crate::control::{
     tick, ControllerModel, FaultFlags, GaitInput, ObstacleSet, TickInputs, TickOutput,
     TickWorkspace,
 };
-use crate::ipc::{self, IpcNode, LatestPublisher};
+use crate::ipc::{self, EventListener, IpcNode, LatestPublisher};
 use crate::model::JointVector;
 use crate::msg::{
     fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, LandingUpdateV1,
@@ -40,6 +44,8 @@ pub struct ControlOptions {
     /// Before the first tick, wait this long (s) for the sensor and gait publishers
     /// so their shared memory is mapped outside the loop (0: don't wait).
     pub connect_timeout_s: f64,
+    /// What releases a tick: the clock (default) or the HAL's `sensors_ready`.
+    pub trigger: Trigger,
     pub rt: RtConfig,
 }
 
@@ -66,6 +72,13 @@ pub struct ControlSummary {
     pub min_distance_m: f64,
     pub worst_compute_ns: u64,
     pub worst_wake_latency_ns: i64,
+    /// The trigger the loop ran with.
+    pub trigger: Trigger,
+    /// Event ticks, timeouts and wait errors of `--trigger sensor`.
+    pub pacing: PacingCounts,
+    /// Largest snapshot-to-target latency (ns): target publish time minus the
+    /// source time of its snapshot.
+    pub worst_snapshot_to_target_ns: u64,
     pub rt_warnings: Vec<String>,
 }
 
@@ -133,6 +146,11 @@ pub struct ControlService {
     period_ns: u64,
     ever_measured: bool,
     last_deadline_missed: bool,
+    /// `--trigger sensor`: the `sensors_ready` listener (moved into the pacer
+    /// while `run` runs).
+    sensors_ready: Option<EventListener>,
+    /// The sensor's stale margin (ns), added to the period for the event wait.
+    sensor_stale_after_ns: u64,
     // Field order is drop order: ports above, the node last.
     _node: IpcNode,
 }
@@ -177,6 +195,10 @@ impl ControlService {
             port: node.publisher(&ipc::TELEMETRY).map_err(e)?,
             sequence: 0,
         };
+        let sensors_ready = match options.trigger {
+            Trigger::Clock => None,
+            Trigger::Sensor => Some(node.listener(&ipc::SENSORS_READY).map_err(e)?),
+        };
         let ranges = super::accepted_joint_ranges(&model)?;
         let mut telemetry = TelemetryV1::zeroed();
         telemetry.period_ns = options.period_ns;
@@ -207,6 +229,8 @@ impl ControlService {
             period_ns: options.period_ns,
             ever_measured: false,
             last_deadline_missed: false,
+            sensors_ready,
+            sensor_stale_after_ns: secs_to_ns(svc.stale_after_s),
             _node: node,
         })
     }
@@ -251,14 +275,56 @@ impl ControlService {
         for w in &self.summary.rt_warnings {
             eprintln!("sidestep control: warning: {w}");
         }
-        let mut timer = PeriodicTimer::new(self.period_ns, rt::monotonic_ns() + self.period_ns);
+        let mut pacer = match self.sensors_ready.take() {
+            Some(listener) => {
+                let mut p = SensorPacer::new(
+                    listener,
+                    self.period_ns,
+                    self.sensor_stale_after_ns,
+                    rt::monotonic_ns(),
+                );
+                // Announcements from the connect wait are old news.
+                p.discard_pending();
+                Pacer::Sensor(p)
+            }
+            None => Pacer::Clock(PeriodicTimer::new(
+                self.period_ns,
+                rt::monotonic_ns() + self.period_ns,
+            )),
+        };
+        // Sensor trigger: the deadline counts from the arrival (pacing.rs).
         let mut accounting = DeadlineAccounting::new(self.period_ns);
         let max = options.max_ticks.unwrap_or(u64::MAX);
         let mut ticks = 0u64;
         while !stop.load(Ordering::Relaxed) && ticks < max {
-            let timing = timer.wait_next();
+            let mut timing = pacer.wait_next();
             let allocations_before = allocations();
+            let snapshot_before = {
+                let h = self.sensors.header();
+                (h.publisher_epoch, h.sequence)
+            };
+            let targets_before = self.targets_port.sequence;
             let reached_clarabel = self.step(&timing);
+            let snapshot = *self.sensors.header();
+            let new_snapshot = (snapshot.publisher_epoch, snapshot.sequence) != snapshot_before;
+            if new_snapshot && matches!(pacer, Pacer::Sensor(_)) && timing.missed_cycles == 0 {
+                // Released by the snapshot's announcement: the wake-up latency is
+                // the delivery time from the HAL's publish to this wake-up.
+                timing.wake_latency_ns =
+                    rt::signed_difference_ns(timing.wake_ns, snapshot.publish_timestamp_ns);
+            }
+            let to_target_ns = if self.targets_port.sequence != targets_before {
+                self.targets
+                    .header
+                    .publish_timestamp_ns
+                    .saturating_sub(snapshot.source_timestamp_ns)
+                    .max(1)
+            } else {
+                0
+            };
+            self.telemetry.snapshot_to_target_ns = u32::try_from(to_target_ns).unwrap_or(u32::MAX);
+            self.summary.worst_snapshot_to_target_ns =
+                self.summary.worst_snapshot_to_target_ns.max(to_target_ns);
             let end_ns = rt::monotonic_ns();
             let record = accounting.end_tick(&timing, end_ns);
             self.last_deadline_missed = record.deadline_missed;
@@ -277,6 +343,11 @@ impl ControlService {
             ticks += 1;
         }
         rt::leave_rt(&report);
+        self.summary.trigger = pacer.trigger();
+        self.summary.pacing = pacer.counts();
+        if let Pacer::Sensor(p) = pacer {
+            self.sensors_ready = Some(p.into_listener());
+        }
         let d = accounting.summary();
         let s = &mut self.summary;
         s.ticks = d.ticks;

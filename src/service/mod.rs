@@ -9,6 +9,7 @@ pub mod demo;
 pub mod fake_hw;
 pub mod gait_node;
 pub mod input;
+pub mod pacing;
 
 /// The joint ranges a wire sample may carry: the URDF limits widened by
 /// `service.joint_range_margin_rad`, velocities up to 10× the velocity limit (a

@@ -1,4 +1,4 @@
-//! The five timing histograms of the monitor and how a signed telemetry field
+//! The six timing histograms of the monitor and how a signed telemetry field
 //! lands in one: range 1 ns..10 s, 3 significant digits, no auto-resize;
 //! negative values are recorded as 0 and counted, values above the range are
 //! clamped to it and counted, "no value yet" (`i64::MAX`) is counted only.
@@ -24,16 +24,20 @@ pub enum Metric {
     SensorAgeNs,
     /// `gait_age_ns`: age of the gait reference at wake-up.
     GaitAgeNs,
+    /// `snapshot_to_target_ns`: target publish time minus the source time of the
+    /// snapshot it was computed from (ticks without a target: missing).
+    SnapshotToTargetNs,
 }
 
 impl Metric {
     /// Every metric, in the order of [`Monitor`](super::Monitor)'s histograms.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::ComputeNs,
         Self::WakeLatencyNs,
         Self::SlackNs,
         Self::SensorAgeNs,
         Self::GaitAgeNs,
+        Self::SnapshotToTargetNs,
     ];
 
     /// Name of the metric, also the stem of its `.hgrm` file and its summary key.
@@ -45,6 +49,7 @@ impl Metric {
             Self::SlackNs => "slack_ns",
             Self::SensorAgeNs => "sensor_age_ns",
             Self::GaitAgeNs => "gait_age_ns",
+            Self::SnapshotToTargetNs => "snapshot_to_target_ns",
         }
     }
 

@@ -90,7 +90,12 @@ impl Monitor {
         let missed = t.end_to_deadline_ns < 0;
         self.track_ticks(t, missed);
 
-        let [compute, wake, slack, sensor, gait] = &mut self.histograms;
+        let [compute, wake, slack, sensor, gait, snapshot_to_target] = &mut self.histograms;
+        if t.snapshot_to_target_ns == 0 {
+            snapshot_to_target.missing += 1;
+        } else {
+            snapshot_to_target.record_u64(u64::from(t.snapshot_to_target_ns));
+        }
         compute.record_u64(t.compute_ns);
         wake.record_i64(t.wake_latency_ns);
         sensor.record_age(t.sensor_age_ns);
@@ -161,13 +166,14 @@ impl Monitor {
     /// The histogram of `metric` (ns).
     #[must_use]
     pub fn histogram(&self, metric: Metric) -> &LatencyHistogram {
-        let [compute, wake, slack, sensor, gait] = &self.histograms;
+        let [compute, wake, slack, sensor, gait, snapshot_to_target] = &self.histograms;
         match metric {
             Metric::ComputeNs => compute,
             Metric::WakeLatencyNs => wake,
             Metric::SlackNs => slack,
             Metric::SensorAgeNs => sensor,
             Metric::GaitAgeNs => gait,
+            Metric::SnapshotToTargetNs => snapshot_to_target,
         }
     }
 
@@ -232,6 +238,7 @@ impl Monitor {
                 slack_ns: h(Metric::SlackNs),
                 sensor_age_ns: h(Metric::SensorAgeNs),
                 gait_age_ns: h(Metric::GaitAgeNs),
+                snapshot_to_target_ns: h(Metric::SnapshotToTargetNs),
             },
             faults: FaultFlags::NAMES
                 .iter()

@@ -34,6 +34,11 @@ pub fn format_latency_summary(s: &MonitorSummary) -> String {
     );
     row(&mut out, "compute time", &s.histograms.compute_ns);
     row(&mut out, "wake latency", &s.histograms.wake_latency_ns);
+    row(
+        &mut out,
+        "snapshot→target",
+        &s.histograms.snapshot_to_target_ns,
+    );
     let d = &s.deadline;
     let agreement = if d.consistent { "agree" } else { "DISAGREE" };
     let _ = writeln!(

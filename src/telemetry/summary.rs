@@ -109,6 +109,10 @@ pub struct Histograms {
     pub sensor_age_ns: HistogramSummary,
     /// Age of the gait reference at wake-up.
     pub gait_age_ns: HistogramSummary,
+    /// Target publish time minus the source time of its snapshot (absent in
+    /// summaries written before the field existed).
+    #[serde(default)]
+    pub snapshot_to_target_ns: HistogramSummary,
 }
 
 /// Percentiles of one histogram (µs, at the histogram's 3-digit resolution).

@@ -53,6 +53,9 @@ class Hal:
                        "targets_for_their_snapshot": 0}
         self.refusals = {}
         self.fault_counts = {}
+        # CLOCK_MONOTONIC (ns) of the first and the last applied target.
+        self.first_applied_ns = None
+        self.last_applied_ns = None
 
     def apply(self, t, snapshot_sequence):
         """Checks one received target and applies it when valid."""
@@ -68,6 +71,10 @@ class Hal:
             self.refusals[reason] = self.refusals.get(reason, 0) + 1
             return
         self.counts["targets_applied"] += 1
+        now = monotonic_ns()
+        if self.first_applied_ns is None:
+            self.first_applied_ns = now
+        self.last_applied_ns = now
         if t.input_sensor_sequence == snapshot_sequence:
             self.counts["targets_for_their_snapshot"] += 1
         self.q_rad = list(t.q_target_rad[:JOINT_COUNT])
@@ -91,6 +98,9 @@ class Hal:
         return {
             "prefix": prefix,
             "elapsed_s": round(elapsed_s, 3),
+            # From the first applied target to the last (the controller's start-up excluded).
+            "applied_span_s": (None if self.first_applied_ns is None
+                               else (self.last_applied_ns - self.first_applied_ns) * 1e-9),
             **self.counts,
             "refusals": self.refusals,
             "fault_names_seen": sorted(self.fault_counts, key=list(msgs.FAULT_FLAGS).index),

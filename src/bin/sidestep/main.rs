@@ -68,6 +68,11 @@ enum Command {
         /// first tick, so connecting to them happens outside the loop.
         #[arg(long, default_value_t = 10.0)]
         connect_timeout_s: f64,
+        /// What releases a tick: `clock` (the controller's absolute-deadline
+        /// period) or `sensor` (the HAL's `<prefix>/sensors_ready` event, waited
+        /// for at most one period plus `service.stale_after_s`).
+        #[arg(long, default_value = "clock")]
+        trigger: sidestep::service::pacing::Trigger,
     },
     /// Publish a scenario's gait reference and obstacles in real time; apply landing updates.
     Gait {
@@ -178,6 +183,7 @@ fn main() -> ExitCode {
             period_ms,
             summary,
             connect_timeout_s,
+            trigger,
         } => service_cmd::control(service_cmd::ControlArgs {
             config,
             prefix,
@@ -187,6 +193,7 @@ fn main() -> ExitCode {
             period_ms,
             summary,
             connect_timeout_s,
+            trigger,
         }),
         Command::Gait {
             scenario,

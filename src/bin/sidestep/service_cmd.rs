@@ -26,6 +26,7 @@ pub struct ControlArgs {
     pub period_ms: Option<f64>,
     pub summary: Option<PathBuf>,
     pub connect_timeout_s: f64,
+    pub trigger: sidestep::service::pacing::Trigger,
 }
 
 pub fn control(a: ControlArgs) -> Result<(), String> {
@@ -44,6 +45,7 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
         max_ticks: a.ticks,
         period_ns: (period_s * 1e9).round() as u64,
         connect_timeout_s: a.connect_timeout_s,
+        trigger: a.trigger,
         rt: RtConfig::from_service_keys(
             a.core.unwrap_or(svc.cpu_core),
             a.priority.unwrap_or(svc.fifo_priority),
@@ -52,9 +54,10 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
     };
     let mut service = ControlService::new(&loaded, &options)?;
     eprintln!(
-        "sidestep control: prefix {}, period {} ms",
+        "sidestep control: prefix {}, period {} ms, trigger {}",
         options.prefix,
-        period_s * 1e3
+        period_s * 1e3,
+        options.trigger
     );
     let summary = service.run(&options, stop);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;

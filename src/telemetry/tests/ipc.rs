@@ -76,6 +76,12 @@ fn run_monitor_sees_every_sample_and_writes_the_files() {
     let compute =
         parse_hgrm_footer(&std::fs::read_to_string(dir.join("compute_ns.hgrm")).unwrap()).unwrap();
     assert_eq!(compute.total_count, SAMPLES as u64);
+    let to_target = parse_hgrm_footer(
+        &std::fs::read_to_string(dir.join("snapshot_to_target_ns.hgrm")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(to_target.total_count, SAMPLES as u64);
+    assert_eq!(s.histograms.snapshot_to_target_ns.count, SAMPLES as u64);
     let written: MonitorSummary =
         serde_json::from_str(&std::fs::read_to_string(dir.join(SUMMARY_FILE)).unwrap()).unwrap();
     assert_eq!(written.samples, s.samples);

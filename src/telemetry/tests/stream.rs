@@ -81,6 +81,7 @@ pub(super) fn publish(ticks: &[Tick], epoch: u64) -> Vec<(TelemetryV1, bool)> {
         pair_count: 7,
         sensor_age_ns: 1_000_000,
         gait_age_ns: 2_000_000,
+        snapshot_to_target_ns: 250_000,
         ..TelemetryV1::default()
     };
     ticks
