@@ -75,7 +75,7 @@ fn differences(expected: &Value, actual: &Value) -> Vec<String> {
     out
 }
 
-/// `SensorSnapshotV1` -> `SENSOR_SNAPSHOT_V1`.
+/// `SensorSnapshotV2` -> `SENSOR_SNAPSHOT_V1`.
 fn screaming(name: &str) -> String {
     let mut out = String::new();
     let mut prev_lower = false;
@@ -251,7 +251,7 @@ fn perturbed() -> Layout {
     let sensor = l
         .types
         .iter_mut()
-        .find(|t| t.name == "SensorSnapshotV1")
+        .find(|t| t.name == "SensorSnapshotV2")
         .unwrap();
     let q = sensor
         .fields
@@ -285,7 +285,7 @@ fn c_check_refuses_a_perturbed_layout() {
     let found = differences(&rust_value(&wrong), &c_layout(&wrong, false, &dir));
     assert_eq!(found.len(), 1, "{found:?}");
     assert!(
-        found[0].contains("SensorSnapshotV1")
+        found[0].contains("SensorSnapshotV2")
             && found[0].contains("q_rad")
             && found[0].contains("offset")
     );

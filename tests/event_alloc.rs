@@ -70,15 +70,20 @@ fn the_event_wait_of_the_loop_does_not_allocate_and_iceoryx2s_timed_wait_does() 
         .wait_until_ns(monotonic_ns() + 1_000_000_000)
         .unwrap());
 
+    // The controller only waits (the HAL notifies from its own process): count
+    // the two sides apart.
     let mut arrived = 0u64;
-    let loop_path = counted(|| {
-        for _ in 0..ROUNDS {
+    let (mut notify_side, mut loop_path) = (0u64, 0u64);
+    for _ in 0..ROUNDS {
+        notify_side += counted(|| {
             let _ = notifier.notify();
+        });
+        loop_path += counted(|| {
             if let Ok(true) = listener.wait_until_ns(monotonic_ns() + 1_000_000_000) {
                 arrived += 1;
             }
-        }
-    });
+        });
+    }
     assert_eq!(arrived, ROUNDS);
 
     // The timeout branch (nothing notified) does not allocate either.
@@ -103,9 +108,9 @@ fn the_event_wait_of_the_loop_does_not_allocate_and_iceoryx2s_timed_wait_does() 
     });
     assert_eq!(woke, ROUNDS);
     eprintln!(
-        "allocations over {ROUNDS} rounds: notify + wait_until_ns {loop_path}; 20 timeouts {timeouts}; notify + iceoryx2 timed_wait_one {iceoryx2_timed}"
+        "allocations over {ROUNDS} rounds: wait_until_ns {loop_path}, notify {notify_side}; 20 timeouts {timeouts}; notify + iceoryx2 timed_wait_one {iceoryx2_timed}"
     );
-    assert_eq!(loop_path, 0, "notify + wait_until_ns allocated");
+    assert_eq!(loop_path, 0, "wait_until_ns allocated");
     assert_eq!(timeouts, 0, "a timed-out wait_until_ns allocated");
     // The reason the loop avoids it: if iceoryx2 ever stops allocating here, this
     // fails, and the loop may use timed_wait_one again.

@@ -22,7 +22,7 @@ use sidestep::control::{ControllerModel, FaultFlags};
 use sidestep::ipc::{self, ChannelSpec};
 use sidestep::model::N_JOINTS;
 use sidestep::msg::{
-    GaitReferenceV1, JointTargetsV1, LandingUpdateV1, ObstaclesV1, SensorSnapshotV1, TelemetryV1,
+    GaitReferenceV1, JointTargetsV1, LandingUpdateV1, ObstaclesV1, SensorSnapshotV2, TelemetryV1,
     WireMessage,
 };
 
@@ -157,7 +157,7 @@ fn rust_channels() -> Value {
         })
     };
     let payloads = [
-        SensorSnapshotV1::TYPE_NAME,
+        SensorSnapshotV2::TYPE_NAME,
         GaitReferenceV1::TYPE_NAME,
         ObstaclesV1::TYPE_NAME,
         JointTargetsV1::TYPE_NAME,

@@ -43,7 +43,7 @@ extern "C" {
 #define SIDESTEP_MAX_PAIRS (7 + 3 * SIDESTEP_MAX_OBSTACLES)
 
 /* iceoryx2 type names */
-#define SIDESTEP_SENSOR_SNAPSHOT_V1_TYPE_NAME "sidestep::SensorSnapshotV1"
+#define SIDESTEP_SENSOR_SNAPSHOT_V2_TYPE_NAME "sidestep::SensorSnapshotV2"
 #define SIDESTEP_GAIT_REFERENCE_V1_TYPE_NAME "sidestep::GaitReferenceV1"
 #define SIDESTEP_OBSTACLES_V1_TYPE_NAME "sidestep::ObstaclesV1"
 #define SIDESTEP_JOINT_TARGETS_V1_TYPE_NAME "sidestep::JointTargetsV1"
@@ -59,7 +59,7 @@ extern "C" {
 #define SIDESTEP_LEG_LEFT 0u
 #define SIDESTEP_LEG_RIGHT 1u
 
-/* SensorSnapshotV1.foot_contact */
+/* SensorSnapshotV2.foot_contact */
 #define SIDESTEP_CONTACT_NONE 0u
 #define SIDESTEP_CONTACT_MADE 1u
 #define SIDESTEP_CONTACT_UNKNOWN 2u
@@ -134,10 +134,10 @@ typedef struct SidestepRejectCounters {
 
 /* ---- payloads ------------------------------------------------------------ */
 
-/* HAL -> controller, "sidestep/sensors", every tick (384 bytes). */
-typedef struct SidestepSensorSnapshotV1 {
+/* HAL -> controller, "sidestep/sensors", every tick (488 bytes). */
+typedef struct SidestepSensorSnapshotV2 {
 #ifdef __cplusplus
-    static constexpr const char *IOX2_TYPE_NAME = SIDESTEP_SENSOR_SNAPSHOT_V1_TYPE_NAME;
+    static constexpr const char *IOX2_TYPE_NAME = SIDESTEP_SENSOR_SNAPSHOT_V2_TYPE_NAME;
 #endif
     SidestepMessageHeader header;               /* source = encoder read time */
     uint32_t joint_count;                       /* 12 for COMAN's legs */
@@ -149,7 +149,11 @@ typedef struct SidestepSensorSnapshotV1 {
     double world_q_pelvis[4];                   /* pelvis orientation in world, [w x y z] */
     double pelvis_omega_rad_s[3];               /* gyro, pelvis axes (rad/s) */
     double pelvis_acceleration_m_s2[3];         /* specific force, pelvis axes (m/s^2) */
-} SidestepSensorSnapshotV1;
+    uint8_t sole_wrench_valid[2];               /* 1: that foot's F/T wrench holds a measurement */
+    uint8_t _pad1[6];
+    double sole_force_n[2][3];                  /* ankle F/T force at the sole, sole axes (N) */
+    double sole_torque_n_m[2][3];               /* ankle F/T torque about the sole origin, sole axes (N m) */
+} SidestepSensorSnapshotV2;
 
 /* Gait generator -> controller, "sidestep/gait_ref", every tick (440 bytes). */
 typedef struct SidestepGaitReferenceV1 {
@@ -259,7 +263,7 @@ typedef struct SidestepTelemetryV1 {
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepMessageHeader) == 40, "SidestepMessageHeader size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepObstacle) == 88, "SidestepObstacle size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepRejectCounters) == 40, "SidestepRejectCounters size");
-SIDESTEP_STATIC_ASSERT(sizeof(SidestepSensorSnapshotV1) == 384, "SidestepSensorSnapshotV1 size");
+SIDESTEP_STATIC_ASSERT(sizeof(SidestepSensorSnapshotV2) == 488, "SidestepSensorSnapshotV2 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepGaitReferenceV1) == 440, "SidestepGaitReferenceV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepObstaclesV1) == 1456, "SidestepObstaclesV1 size");
 SIDESTEP_STATIC_ASSERT(sizeof(SidestepJointTargetsV1) == 328, "SidestepJointTargetsV1 size");

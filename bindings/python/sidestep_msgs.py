@@ -35,7 +35,7 @@ SUPPORT_RIGHT = 2
 LEG_LEFT = 0
 LEG_RIGHT = 1
 
-# SensorSnapshotV1.foot_contact
+# SensorSnapshotV2.foot_contact
 CONTACT_NONE = 0
 CONTACT_MADE = 1
 CONTACT_UNKNOWN = 2
@@ -106,7 +106,7 @@ class _Payload(ctypes.Structure):
 
     @classmethod
     def type_name(cls):
-        """The iceoryx2 type name (e.g. ``sidestep::SensorSnapshotV1``)."""
+        """The iceoryx2 type name (e.g. ``sidestep::SensorSnapshotV2``)."""
         return cls.IOX2_TYPE_NAME
 
 
@@ -151,10 +151,10 @@ class RejectCounters(ctypes.Structure):
 
 # ---- payloads ---------------------------------------------------------------
 
-class SensorSnapshotV1(_Payload):
-    """HAL -> controller, "sidestep/sensors", every tick (384 bytes)."""
+class SensorSnapshotV2(_Payload):
+    """HAL -> controller, "sidestep/sensors", every tick (488 bytes)."""
 
-    IOX2_TYPE_NAME = "sidestep::SensorSnapshotV1"
+    IOX2_TYPE_NAME = "sidestep::SensorSnapshotV2"
     _fields_ = [
         ("header", MessageHeader),               # source = encoder read time
         ("joint_count", _u32),                   # 12 for COMAN's legs
@@ -166,6 +166,10 @@ class SensorSnapshotV1(_Payload):
         ("world_q_pelvis", _f64 * 4),            # pelvis orientation in world, [w x y z]
         ("pelvis_omega_rad_s", _f64 * 3),        # gyro, pelvis axes (rad/s)
         ("pelvis_acceleration_m_s2", _f64 * 3),  # specific force, pelvis axes (m/s^2)
+        ("sole_wrench_valid", _u8 * 2),          # 1: that foot's F/T wrench is measured
+        ("_pad1", _u8 * 6),
+        ("sole_force_n", (_f64 * 3) * 2),        # ankle F/T force at the sole, sole axes (N)
+        ("sole_torque_n_m", (_f64 * 3) * 2),     # torque about the sole origin, sole axes (N m)
     ]
 
 
@@ -279,7 +283,7 @@ class TelemetryV1(_Payload):
 
 
 # Every wire type, nested structs first (the order of the Rust layout).
-ALL_TYPES = (MessageHeader, Obstacle, RejectCounters, SensorSnapshotV1,
+ALL_TYPES = (MessageHeader, Obstacle, RejectCounters, SensorSnapshotV2,
              GaitReferenceV1, ObstaclesV1, JointTargetsV1, LandingUpdateV1,
              TelemetryV1)
 

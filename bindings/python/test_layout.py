@@ -126,7 +126,7 @@ class ComparisonCanFail(unittest.TestCase):
         theirs["types"][3]["fields"][5]["offset"] += 8
         differences = compare(theirs, ours)
         self.assertEqual(len(differences), 1)
-        self.assertIn("SensorSnapshotV1", differences[0])
+        self.assertIn("SensorSnapshotV2", differences[0])
         self.assertIn("q_rad", differences[0])
 
     def test_type_swap_and_missing_names_are_reported(self):

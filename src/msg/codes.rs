@@ -63,7 +63,7 @@ wire_enum! {
 }
 
 wire_enum! {
-    /// Contact state of one foot as the HAL sees it (`SensorSnapshotV1::foot_contact`).
+    /// Contact state of one foot as the HAL sees it (`SensorSnapshotV2::foot_contact`).
     Contact, "CONTACT" {
         /// The foot carries no load.
         None = 0 => "NONE",

@@ -117,7 +117,7 @@ impl Default for MessageHeader {
 
 /// A payload type: versioned iceoryx2 type name and access to its header.
 pub trait WireMessage: Copy + 'static {
-    /// The iceoryx2 type name, e.g. `sidestep::SensorSnapshotV1` (equal to the
+    /// The iceoryx2 type name, e.g. `sidestep::SensorSnapshotV2` (equal to the
     /// `#[type_name]` of its `ZeroCopySend` derive).
     const TYPE_NAME: &'static str;
     /// The message header.

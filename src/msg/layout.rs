@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::{
     Contact, GaitReferenceV1, JointTargetsV1, LandingUpdateV1, Leg, MessageHeader, Obstacle,
-    ObstaclesV1, RejectCounters, SensorSnapshotV1, SolvePath, SolverStatus, Support, TelemetryV1,
+    ObstaclesV1, RejectCounters, SensorSnapshotV2, SolvePath, SolverStatus, Support, TelemetryV1,
     WireMessage, FORMAT_VERSION, MAX_JOINTS, MAX_OBSTACLES, MAX_PAIRS,
 };
 use crate::control::FaultFlags;
@@ -185,8 +185,8 @@ pub fn layout() -> Layout {
             [non_finite, out_of_range, wrong_version, sequence, stale,]
         ),
         type_layout!(
-            SensorSnapshotV1,
-            Some(SensorSnapshotV1::TYPE_NAME),
+            SensorSnapshotV2,
+            Some(SensorSnapshotV2::TYPE_NAME),
             [
                 header,
                 joint_count,
@@ -198,6 +198,10 @@ pub fn layout() -> Layout {
                 world_q_pelvis,
                 pelvis_omega_rad_s,
                 pelvis_acceleration_m_s2,
+                sole_wrench_valid,
+                _pad1,
+                sole_force_n,
+                sole_torque_n_m,
             ]
         ),
         type_layout!(
@@ -387,7 +391,7 @@ mod tests {
             v["fault_flags"].as_object().unwrap().len(),
             FaultFlags::NAMES.len()
         );
-        assert_eq!(v["types"][3]["type_name"], "sidestep::SensorSnapshotV1");
+        assert_eq!(v["types"][3]["type_name"], "sidestep::SensorSnapshotV2");
         assert!(v["types"][0]["type_name"].is_null());
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! Every payload starts with a [`MessageHeader`] (format version, sequence,
 //! publisher epoch, source and publish timestamps in `CLOCK_MONOTONIC` ns) and
-//! carries a versioned iceoryx2 type name (`sidestep::SensorSnapshotV1`), so a peer
+//! carries a versioned iceoryx2 type name (`sidestep::SensorSnapshotV2`), so a peer
 //! built against another layout is refused by iceoryx2 itself. Layouts have no
 //! implicit padding (explicit `_pad*` fields instead) and are pinned by compile-time
 //! size and offset asserts; `bindings/c/sidestep.h` and
@@ -51,7 +51,7 @@ pub use landing::LandingUpdateV1;
 pub use limits::{JointRanges, JointRangesError};
 pub use obstacles::{Obstacle, ObstaclesV1};
 pub use reject::{MsgField, RejectCategory, RejectCounters, RejectReason};
-pub use sensor::SensorSnapshotV1;
+pub use sensor::SensorSnapshotV2;
 pub use sequence::SequenceTracker;
 pub use targets::JointTargetsV1;
 pub use telemetry::TelemetryV1;
@@ -88,6 +88,10 @@ pub mod bounds {
     pub const MAX_ANGULAR_SPEED_RAD_S: f64 = 100.0;
     /// Largest component of a measured specific force (m/s²), about 100 g.
     pub const MAX_ACCELERATION_M_S2: f64 = 1.0e3;
+    /// Largest component of a measured foot force (N), about 30× COMAN's weight.
+    pub const MAX_FOOT_FORCE_N: f64 = 1.0e4;
+    /// Largest component of a measured foot torque (N·m).
+    pub const MAX_FOOT_TORQUE_N_M: f64 = 1.0e3;
     /// Largest entry of the W_e diagonal (dimensionless).
     pub const MAX_W_E: f64 = 1.0e6;
     /// Largest obstacle half extent (m).

@@ -27,6 +27,12 @@ pub enum MsgField {
     PelvisOmegaRadS,
     /// `pelvis_acceleration_m_s2`.
     PelvisAccelerationMS2,
+    /// `sole_wrench_valid`.
+    SoleWrenchValid,
+    /// `sole_force_n`.
+    SoleForceN,
+    /// `sole_torque_n_m`.
+    SoleTorqueNM,
     /// `support`.
     Support,
     /// `support_leg`.
@@ -96,6 +102,9 @@ impl MsgField {
             Self::WorldQPelvis => "world_q_pelvis",
             Self::PelvisOmegaRadS => "pelvis_omega_rad_s",
             Self::PelvisAccelerationMS2 => "pelvis_acceleration_m_s2",
+            Self::SoleWrenchValid => "sole_wrench_valid",
+            Self::SoleForceN => "sole_force_n",
+            Self::SoleTorqueNM => "sole_torque_n_m",
             Self::Support => "support",
             Self::SupportLeg => "support_leg",
             Self::LandingModificationArmed => "landing_modification_armed",

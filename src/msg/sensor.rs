@@ -1,19 +1,22 @@
-//! `SensorSnapshotV1`: what the HAL measured, published every tick on
-//! `sidestep/sensors`.
+//! `SensorSnapshotV2`: what the HAL measured, published every tick on
+//! `sidestep/sensors`: V1 (encoders, contact, IMU) with the two ankle F/T
+//! wrenches, expressed at the soles, appended (every V1 field keeps its offset).
 
 use core::mem::offset_of;
 
 use iceoryx2::prelude::ZeroCopySend;
 
-use super::bounds::{MAX_ACCELERATION_M_S2, MAX_ANGULAR_SPEED_RAD_S};
+use super::bounds::{
+    MAX_ACCELERATION_M_S2, MAX_ANGULAR_SPEED_RAD_S, MAX_FOOT_FORCE_N, MAX_FOOT_TORQUE_N_M,
+};
 use super::{check, Contact, JointRanges, Leg, MessageHeader, MsgField, RejectReason, WireMessage};
 use super::{IDENTITY_QUATERNION, MAX_JOINTS};
 
-/// Joint encoders, foot contact and pelvis IMU from the HAL (384 bytes).
+/// Joint encoders, foot contact, pelvis IMU and ankle F/T from the HAL (488 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
-#[type_name("sidestep::SensorSnapshotV1")]
-pub struct SensorSnapshotV1 {
+#[type_name("sidestep::SensorSnapshotV2")]
+pub struct SensorSnapshotV2 {
     /// Common header; `source_timestamp_ns` is when the encoders were read.
     pub header: MessageHeader,
     /// Joints used in `q_rad` / `qdot_rad_s` (12 for COMAN's legs).
@@ -37,22 +40,38 @@ pub struct SensorSnapshotV1 {
     /// Specific force of the pelvis (accelerometer, includes gravity: +9.81 on z
     /// at rest), pelvis axes (m/s²).
     pub pelvis_acceleration_m_s2: [f64; 3],
+    /// Per foot `[left, right]`: 1 when that foot's ankle F/T sensor gives
+    /// `sole_force_n` / `sole_torque_n_m`, 0 when it has none (they are then
+    /// ignored).
+    pub sole_wrench_valid: [u8; 2],
+    /// Explicit padding, zero.
+    pub _pad1: [u8; 6],
+    /// Per foot: the force the environment applies to the foot (N), measured at
+    /// the ankle F/T sensor, expressed at the sole frame (`l_sole` / `r_sole`) in
+    /// sole axes; standing still, z ≈ +the weight the foot carries.
+    pub sole_force_n: [[f64; 3]; 2],
+    /// Per foot: the moment of that wrench about the sole frame's origin (N·m),
+    /// sole axes.
+    pub sole_torque_n_m: [[f64; 3]; 2],
 }
 
 const _: () = {
-    assert!(core::mem::size_of::<SensorSnapshotV1>() == 384);
-    assert!(core::mem::align_of::<SensorSnapshotV1>() == 8);
-    assert!(offset_of!(SensorSnapshotV1, joint_count) == 40);
-    assert!(offset_of!(SensorSnapshotV1, foot_contact) == 44);
-    assert!(offset_of!(SensorSnapshotV1, imu_valid) == 46);
-    assert!(offset_of!(SensorSnapshotV1, q_rad) == 48);
-    assert!(offset_of!(SensorSnapshotV1, qdot_rad_s) == 176);
-    assert!(offset_of!(SensorSnapshotV1, world_q_pelvis) == 304);
-    assert!(offset_of!(SensorSnapshotV1, pelvis_omega_rad_s) == 336);
-    assert!(offset_of!(SensorSnapshotV1, pelvis_acceleration_m_s2) == 360);
+    assert!(core::mem::size_of::<SensorSnapshotV2>() == 488);
+    assert!(core::mem::align_of::<SensorSnapshotV2>() == 8);
+    assert!(offset_of!(SensorSnapshotV2, joint_count) == 40);
+    assert!(offset_of!(SensorSnapshotV2, foot_contact) == 44);
+    assert!(offset_of!(SensorSnapshotV2, imu_valid) == 46);
+    assert!(offset_of!(SensorSnapshotV2, q_rad) == 48);
+    assert!(offset_of!(SensorSnapshotV2, qdot_rad_s) == 176);
+    assert!(offset_of!(SensorSnapshotV2, world_q_pelvis) == 304);
+    assert!(offset_of!(SensorSnapshotV2, pelvis_omega_rad_s) == 336);
+    assert!(offset_of!(SensorSnapshotV2, pelvis_acceleration_m_s2) == 360);
+    assert!(offset_of!(SensorSnapshotV2, sole_wrench_valid) == 384);
+    assert!(offset_of!(SensorSnapshotV2, sole_force_n) == 392);
+    assert!(offset_of!(SensorSnapshotV2, sole_torque_n_m) == 440);
 };
 
-impl SensorSnapshotV1 {
+impl SensorSnapshotV2 {
     /// All bytes zero.
     #[must_use]
     pub const fn zeroed() -> Self {
@@ -67,12 +86,17 @@ impl SensorSnapshotV1 {
             world_q_pelvis: [0.0; 4],
             pelvis_omega_rad_s: [0.0; 3],
             pelvis_acceleration_m_s2: [0.0; 3],
+            sole_wrench_valid: [0; 2],
+            _pad1: [0; 6],
+            sole_force_n: [[0.0; 3]; 2],
+            sole_torque_n_m: [[0.0; 3]; 2],
         }
     }
 
     /// Checks version, timestamps, `joint_count == ranges.count()`, every used
-    /// joint finite and inside `ranges`, the contact codes, and — when
-    /// `imu_valid` is 1 — a unit quaternion and plausible IMU rates.
+    /// joint finite and inside `ranges`, the contact codes, — when `imu_valid` is
+    /// 1 — a unit quaternion and plausible IMU rates, and — per foot whose
+    /// `sole_wrench_valid` is 1 — a finite wrench within the sanity bounds.
     pub fn validate(&self, ranges: &JointRanges) -> Result<(), RejectReason> {
         self.header.validate()?;
         let n = ranges.check_count(self.joint_count)?;
@@ -98,6 +122,24 @@ impl SensorSnapshotV1 {
                 MAX_ACCELERATION_M_S2,
                 0,
             )?;
+        }
+        for (foot, ((valid, force), torque)) in self
+            .sole_wrench_valid
+            .iter()
+            .zip(&self.sole_force_n)
+            .zip(&self.sole_torque_n_m)
+            .enumerate()
+        {
+            check::code(MsgField::SoleWrenchValid, *valid, foot, |v| v <= 1)?;
+            if *valid == 1 {
+                check::finite_abs_max(MsgField::SoleForceN, force, MAX_FOOT_FORCE_N, 3 * foot)?;
+                check::finite_abs_max(
+                    MsgField::SoleTorqueNM,
+                    torque,
+                    MAX_FOOT_TORQUE_N_M,
+                    3 * foot,
+                )?;
+            }
         }
         Ok(())
     }
@@ -126,7 +168,7 @@ impl SensorSnapshotV1 {
     }
 }
 
-impl Default for SensorSnapshotV1 {
+impl Default for SensorSnapshotV2 {
     /// Current version, no joints, no contact, no IMU (identity orientation).
     fn default() -> Self {
         Self {
@@ -137,8 +179,8 @@ impl Default for SensorSnapshotV1 {
     }
 }
 
-impl WireMessage for SensorSnapshotV1 {
-    const TYPE_NAME: &'static str = "sidestep::SensorSnapshotV1";
+impl WireMessage for SensorSnapshotV2 {
+    const TYPE_NAME: &'static str = "sidestep::SensorSnapshotV2";
     fn header(&self) -> &MessageHeader {
         &self.header
     }
@@ -154,14 +196,14 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn valid() -> SensorSnapshotV1 {
-        let mut s = SensorSnapshotV1 {
+    fn valid() -> SensorSnapshotV2 {
+        let mut s = SensorSnapshotV2 {
             header: MessageHeader::new(3, 11, 1_000, 1_500),
             joint_count: 12,
             foot_contact: [Contact::Made.as_u8(), Contact::None.as_u8()],
             imu_valid: 1,
             pelvis_acceleration_m_s2: [0.0, 0.0, 9.81],
-            ..SensorSnapshotV1::default()
+            ..SensorSnapshotV2::default()
         };
         s.q_rad[3] = 0.87;
         s.qdot_rad_s[5] = -0.5;
@@ -196,6 +238,52 @@ mod tests {
     }
 
     #[test]
+    fn wrenches_are_checked_only_where_valid() {
+        let mut s = valid();
+        s.sole_force_n[1] = [f64::NAN, 1e9, 0.0];
+        s.sole_torque_n_m[1] = [f64::INFINITY; 3];
+        assert_eq!(s.validate(&coman_like()), Ok(()));
+        s.sole_wrench_valid = [1, 0];
+        s.sole_force_n[0] = [0.0, 0.0, 160.0];
+        s.sole_torque_n_m[0] = [1.0, -2.0, 0.1];
+        assert_eq!(s.validate(&coman_like()), Ok(()));
+        s.sole_wrench_valid[1] = 1;
+        assert_eq!(
+            s.validate(&coman_like()),
+            Err(RejectReason::NonFinite {
+                field: MsgField::SoleForceN,
+                index: 3
+            })
+        );
+        s.sole_force_n[1] = [0.0, 2e4, 0.0];
+        assert_eq!(
+            s.validate(&coman_like()),
+            Err(RejectReason::OutOfRange {
+                field: MsgField::SoleForceN,
+                index: 4
+            })
+        );
+        s.sole_force_n[1] = [0.0; 3];
+        s.sole_torque_n_m[1] = [0.0, 0.0, -2e3];
+        assert_eq!(
+            s.validate(&coman_like()),
+            Err(RejectReason::OutOfRange {
+                field: MsgField::SoleTorqueNM,
+                index: 5
+            })
+        );
+        s.sole_torque_n_m[1] = [0.0; 3];
+        s.sole_wrench_valid[0] = 2;
+        assert_eq!(
+            s.validate(&coman_like()),
+            Err(RejectReason::OutOfRange {
+                field: MsgField::SoleWrenchValid,
+                index: 0
+            })
+        );
+    }
+
+    #[test]
     fn codes_and_counts_are_checked() {
         let mut s = valid();
         s.foot_contact[1] = 3;
@@ -215,7 +303,7 @@ mod tests {
                 found: 17
             })
         );
-        assert_eq!(SensorSnapshotV1::zeroed().q_rad_used().len(), 0);
+        assert_eq!(SensorSnapshotV2::zeroed().q_rad_used().len(), 0);
         assert_eq!(s.q_rad_used().len(), MAX_JOINTS);
     }
 
@@ -223,8 +311,8 @@ mod tests {
     fn type_name_matches_the_derive() {
         // SAFETY: `type_name` is unsafe only because implementors promise layout
         // equality across processes; calling it has no precondition.
-        let derived = unsafe { <SensorSnapshotV1 as ZeroCopySend>::type_name() };
-        assert_eq!(derived, SensorSnapshotV1::TYPE_NAME);
+        let derived = unsafe { <SensorSnapshotV2 as ZeroCopySend>::type_name() };
+        assert_eq!(derived, SensorSnapshotV2::TYPE_NAME);
     }
 
     proptest! {
@@ -250,8 +338,8 @@ mod tests {
 
         /// Any bit pattern validates without panicking.
         #[test]
-        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 384), count in 0u32..20) {
-            let mut s: SensorSnapshotV1 = arbitrary(&bytes);
+        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 488), count in 0u32..20) {
+            let mut s: SensorSnapshotV2 = arbitrary(&bytes);
             let _ = s.validate(&coman_like());
             s.header = MessageHeader::default();
             s.joint_count = count;

@@ -28,7 +28,7 @@ use crate::ipc::{self, EventListener, IpcNode, LatestPublisher};
 use crate::model::JointVector;
 use crate::msg::{
     fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, LandingUpdateV1,
-    MessageHeader, ObstaclesV1, SensorSnapshotV1, TelemetryV1, MAX_PAIRS,
+    MessageHeader, ObstaclesV1, SensorSnapshotV2, TelemetryV1, MAX_PAIRS,
 };
 use crate::qp::SolvePath;
 use crate::rt::{self, DeadlineAccounting, PeriodicTimer, RtConfig, TickTiming};
@@ -128,7 +128,7 @@ pub struct ControlService {
     model: ControllerModel,
     ws: TickWorkspace,
     out: TickOutput,
-    sensors: InputChannel<SensorSnapshotV1>,
+    sensors: InputChannel<SensorSnapshotV2>,
     gait: InputChannel<GaitReferenceV1>,
     obstacles: InputChannel<ObstaclesV1>,
     targets_port: Stamped<JointTargetsV1>,
@@ -170,7 +170,7 @@ impl ControlService {
         let e = |e: ipc::IpcError| e.to_string();
         let sensors = InputChannel::new(
             node.subscriber(&ipc::SENSORS).map_err(e)?,
-            SensorSnapshotV1::zeroed(),
+            SensorSnapshotV2::zeroed(),
             secs_to_ns(svc.stale_after_s),
         );
         let gait = InputChannel::new(
@@ -285,7 +285,7 @@ impl ControlService {
                 );
                 // Announcements from the connect wait are old news.
                 p.discard_pending();
-                Pacer::Sensor(p)
+                Pacer::Sensor(Box::new(p))
             }
             None => Pacer::Clock(PeriodicTimer::new(
                 self.period_ns,

@@ -110,7 +110,7 @@ pub fn obstacle_set_from_msg(m: &ObstaclesV1, capacity: usize, out: &mut Obstacl
 }
 
 /// Joint angles of a validated snapshot (the first 12 joints).
-pub fn joints_from_snapshot(m: &msg::SensorSnapshotV1, out: &mut JointVector) {
+pub fn joints_from_snapshot(m: &msg::SensorSnapshotV2, out: &mut JointVector) {
     for (dst, src) in out.iter_mut().zip(m.q_rad.iter()).take(N_JOINTS) {
         *dst = *src;
     }

@@ -11,7 +11,7 @@ use crate::control::ControllerModel;
 use crate::ipc::{self, IpcNode};
 use crate::model::N_JOINTS;
 use crate::msg::{
-    self, fresh_publisher_epoch, GaitReferenceV1, JointTargetsV1, MessageHeader, SensorSnapshotV1,
+    self, fresh_publisher_epoch, GaitReferenceV1, JointTargetsV1, MessageHeader, SensorSnapshotV2,
     FORMAT_VERSION,
 };
 use crate::rt::{self, PeriodicTimer};
@@ -56,7 +56,7 @@ pub fn run_fake_hw(
     let e = |e: ipc::IpcError| e.to_string();
     let node = IpcNode::new(&options.prefix, "sidestep_fake_hw").map_err(e)?;
     let mut sensor_port = node
-        .publisher::<SensorSnapshotV1>(&ipc::SENSORS)
+        .publisher::<SensorSnapshotV2>(&ipc::SENSORS)
         .map_err(e)?;
     let mut targets_port = node
         .subscriber::<JointTargetsV1>(&ipc::JOINT_TARGETS)
@@ -76,7 +76,7 @@ pub fn run_fake_hw(
         },
     );
     let (mut snapshot, mut targets, mut gait) = (
-        SensorSnapshotV1::zeroed(),
+        SensorSnapshotV2::zeroed(),
         JointTargetsV1::zeroed(),
         GaitReferenceV1::zeroed(),
     );

@@ -162,8 +162,8 @@ impl SensorPacer {
 pub enum Pacer {
     /// [`Trigger::Clock`].
     Clock(PeriodicTimer),
-    /// [`Trigger::Sensor`].
-    Sensor(SensorPacer),
+    /// [`Trigger::Sensor`]; boxed at setup (the iceoryx2 listener is 1.5 KB).
+    Sensor(Box<SensorPacer>),
 }
 
 impl Pacer {

@@ -1,7 +1,7 @@
 """A stand-in HAL in Python that drives ``sidestep control`` over iceoryx2, written
 with the installed ``sidestep_hal`` package (``pip install ./bindings/python``).
 
-Each cycle it publishes a ``SensorSnapshotV1`` on ``<prefix>/sensors`` (and
+Each cycle it publishes a ``SensorSnapshotV2`` on ``<prefix>/sensors`` (and
 notifies ``<prefix>/sensors_ready``, which ``sidestep control --trigger sensor``
 ticks on) whose joint angles are the latest valid ``JointTargetsV1`` taken from
 ``<prefix>/joint_targets`` (perfect tracking, from the nominal stance). Every
@@ -82,7 +82,7 @@ class Hal:
 
     def publish_snapshot(self, source_ns):
         """Publishes the current joint state, read at ``source_ns``; returns its sequence."""
-        s = msgs.SensorSnapshotV1()
+        s = msgs.SensorSnapshotV2()
         s.joint_count = JOINT_COUNT
         s.foot_contact[:] = [msgs.CONTACT_UNKNOWN] * 2
         s.imu_valid = 0

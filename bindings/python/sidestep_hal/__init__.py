@@ -4,7 +4,6 @@
   ctypes structures, checked against the Rust layout.
 - ``sidestep_hal.channels``: every service and the settings its openers must use.
 - ``sidestep_hal.client``: ``HalNode`` and its typed ports.
-- ``sidestep_hal.mujoco``: the MuJoCo HAL (``pip install ./bindings/python[mujoco]``).
 """
 
 import sidestep_msgs as msgs

@@ -38,7 +38,7 @@ class EventSpec:
     event_id: int
 
 
-SENSORS = ChannelSpec("sensors", msgs.SensorSnapshotV1, 1, 8, 1)
+SENSORS = ChannelSpec("sensors", msgs.SensorSnapshotV2, 1, 8, 1)
 GAIT_REF = ChannelSpec("gait_ref", msgs.GaitReferenceV1, 1, 8, 1)
 OBSTACLES = ChannelSpec("obstacles", msgs.ObstaclesV1, 2, 8, 1)
 JOINT_TARGETS = ChannelSpec("joint_targets", msgs.JointTargetsV1, 1, 8, 1)

@@ -12,7 +12,7 @@ Typical HAL loop (see ``examples/example_hal.py`` and README.md)::
     sensors = node.snapshot_publisher()       # <prefix>/sensors + sensors_ready
     targets = node.latest(channels.JOINT_TARGETS)
     while running:
-        snapshot = read_encoders()            # a sidestep_msgs.SensorSnapshotV1
+        snapshot = read_encoders()            # a sidestep_msgs.SensorSnapshotV2
         k = sensors.publish(snapshot)         # header stamped, then notified
         t = targets.wait_for(lambda t: t.input_sensor_sequence == k, 0.1)
 """
