@@ -1,7 +1,7 @@
 //! `TelemetryV2`: one sample per controller tick for `sidestep monitor`,
 //! published on `sidestep/telemetry`.
 //!
-//! V2 (over V1): `present_collision_rows`, absent pairs at +∞ instead of 0, the loop's
+//! V2 (over V1): `snapshot_to_target_ns`, `present_collision_rows`, absent pairs at +∞ instead of 0, the loop's
 //! stage timings, the snapshot and target timestamps, `implausible` rejects and
 //! `relaxed_ticks`.
 
@@ -74,8 +74,10 @@ pub struct TelemetryV2 {
     pub active_lower_bounds: u16,
     /// Bit j set when joint j's upper velocity bound is active.
     pub active_upper_bounds: u16,
-    /// Explicit padding, zero.
-    pub _pad0: u32,
+    /// Snapshot-to-target latency (ns): `targets_publish_timestamp_ns −
+    /// sensor_source_timestamp_ns`, saturating at `u32::MAX` (4.29 s); 0 when the
+    /// tick published no target.
+    pub snapshot_to_target_ns: u32,
     /// Loop stage: receiving and checking the three inputs (ns).
     pub receive_ns: u32,
     /// Loop stage: the supervisor (ns).
@@ -183,7 +185,7 @@ impl TelemetryV2 {
             present_collision_rows: 0,
             active_lower_bounds: 0,
             active_upper_bounds: 0,
-            _pad0: 0,
+            snapshot_to_target_ns: 0,
             receive_ns: 0,
             supervise_ns: 0,
             assemble_ns: 0,

@@ -2,6 +2,8 @@
 //! before the first tick; each tick polls the newest inputs, lets the pure
 //! supervisor decide the fault rules, runs the pure tick and publishes joint
 //! targets, landing updates and telemetry: poll → supervise → tick → publish.
+//! Ticks are released by a [`Pacer`]: the controller's clock (`--trigger clock`)
+//! or the HAL's `sensors_ready` event (`--trigger sensor`, see `pacing`).
 //!
 //! The loop never allocates (measured every tick by the counting allocator of the
 //! `sidestep` binary, and published), never waits on a WaitSet, never writes a file.
@@ -16,16 +18,17 @@ use super::convert::{
     targets_from_output, wire_solve_path, wire_solver_status,
 };
 use super::input::{poll_of, InputChannel};
+use super::pacing::{Pacer, PacingCounts, SensorPacer, Trigger};
 use crate::config::LoadedConfig;
 use crate::control::{
     tick_staged, ControlCounters, ControllerModel, GaitInput, ObstacleSet, RejectCounts,
     Supervisor, SupervisorInputs, SupervisorReport, TickOutput, TickWorkspace,
 };
-use crate::ipc::{self, IpcNode, LatestPublisher};
+use crate::ipc::{self, EventListener, IpcNode, LatestPublisher};
 use crate::model::JointVector;
 use crate::msg::{
     fresh_publisher_epoch, GaitReferenceV1, JointRanges, JointTargetsV1, LandingUpdateV1,
-    MessageHeader, ObstaclesV1, RejectCounters, SensorSnapshotV1, TelemetryV2, WireMessage,
+    MessageHeader, ObstaclesV1, RejectCounters, SensorSnapshotV2, TelemetryV2, WireMessage,
     MAX_PAIRS,
 };
 use crate::qp::SolvePath;
@@ -43,6 +46,8 @@ pub struct ControlOptions {
     /// Before the first tick, wait this long (s) for the sensor and gait publishers
     /// so their shared memory is mapped outside the loop (0: don't wait).
     pub connect_timeout_s: f64,
+    /// What releases a tick: the clock (default) or the HAL's `sensors_ready`.
+    pub trigger: Trigger,
     pub rt: RtConfig,
 }
 
@@ -68,6 +73,13 @@ pub struct ControlSummary {
     pub received: [u64; 3],
     pub worst_compute_ns: u64,
     pub worst_wake_latency_ns: i64,
+    /// The trigger the loop ran with.
+    pub trigger: Trigger,
+    /// Event ticks, timeouts and wait errors of `--trigger sensor`.
+    pub pacing: PacingCounts,
+    /// Largest snapshot-to-target latency (ns): target publish time minus the
+    /// source time of its snapshot.
+    pub worst_snapshot_to_target_ns: u64,
     pub rt_warnings: Vec<String>,
 }
 
@@ -109,7 +121,7 @@ pub struct ControlService {
     out: TickOutput,
     supervisor: Supervisor,
     report: SupervisorReport,
-    sensors: InputChannel<SensorSnapshotV1>,
+    sensors: InputChannel<SensorSnapshotV2>,
     gait: InputChannel<GaitReferenceV1>,
     obstacles: InputChannel<ObstaclesV1>,
     targets_port: Stamped<JointTargetsV1>,
@@ -128,6 +140,11 @@ pub struct ControlService {
     targets_publish_ns: u64,
     period_ns: u64,
     last_deadline_missed: bool,
+    /// `--trigger sensor`: the `sensors_ready` listener (moved into the pacer
+    /// while `run` runs).
+    sensors_ready: Option<EventListener>,
+    /// The sensor's stale margin (ns), added to the period for the event wait.
+    sensor_stale_after_ns: u64,
     // Field order is drop order: ports above, the node last.
     _node: IpcNode,
 }
@@ -145,7 +162,7 @@ impl ControlService {
         let e = |e: ipc::IpcError| e.to_string();
         let sensors = InputChannel::new(
             node.subscriber(&ipc::SENSORS).map_err(e)?,
-            SensorSnapshotV1::zeroed(),
+            SensorSnapshotV2::zeroed(),
         );
         let gait = InputChannel::new(
             node.subscriber(&ipc::GAIT_REF).map_err(e)?,
@@ -166,6 +183,10 @@ impl ControlService {
         let telemetry_port = Stamped {
             port: node.publisher(&ipc::TELEMETRY).map_err(e)?,
             sequence: 0,
+        };
+        let sensors_ready = match options.trigger {
+            Trigger::Clock => None,
+            Trigger::Sensor => Some(node.listener(&ipc::SENSORS_READY).map_err(e)?),
         };
         let ranges = super::accepted_joint_ranges(&model)?;
         let telemetry = TelemetryV2 {
@@ -191,8 +212,13 @@ impl ControlService {
                 received: [0; 3],
                 worst_compute_ns: 0,
                 worst_wake_latency_ns: 0,
+                trigger: options.trigger,
+                pacing: PacingCounts::default(),
+                worst_snapshot_to_target_ns: 0,
                 rt_warnings: Vec::new(),
             },
+            sensor_stale_after_ns: model.supervision.sensor_stale_after_ns,
+            sensors_ready,
             model,
             ws,
             out,
@@ -272,14 +298,49 @@ impl ControlService {
         for w in &self.summary.rt_warnings {
             eprintln!("sidestep control: warning: {w}");
         }
-        let mut timer = PeriodicTimer::new(self.period_ns, rt::monotonic_ns() + self.period_ns);
+        let mut pacer = match self.sensors_ready.take() {
+            Some(listener) => {
+                let mut p = SensorPacer::new(
+                    listener,
+                    self.period_ns,
+                    self.sensor_stale_after_ns,
+                    rt::monotonic_ns(),
+                );
+                // Announcements from the connect wait are old news.
+                p.discard_pending();
+                Pacer::Sensor(Box::new(p))
+            }
+            None => Pacer::Clock(PeriodicTimer::new(
+                self.period_ns,
+                rt::monotonic_ns() + self.period_ns,
+            )),
+        };
+        // Sensor trigger: the deadline counts from the arrival (pacing.rs).
         let mut accounting = DeadlineAccounting::new(self.period_ns);
         let max = options.max_ticks.unwrap_or(u64::MAX);
         let mut ticks = 0u64;
         while !stop.load(Ordering::Relaxed) && ticks < max {
-            let timing = timer.wait_next();
+            let mut timing = pacer.wait_next();
             let allocations_before = allocations();
             let reached_clarabel = self.step(&timing);
+            if self.report.sensor.accepted
+                && matches!(pacer, Pacer::Sensor(_))
+                && timing.missed_cycles == 0
+            {
+                // Released by the snapshot's announcement: the wake-up latency is
+                // the delivery time from the HAL's publish to this wake-up.
+                timing.wake_latency_ns = rt::signed_difference_ns(
+                    timing.wake_ns,
+                    self.sensors.last_received_header().publish_timestamp_ns,
+                );
+            }
+            let to_target_ns = match (self.targets_publish_ns, self.supervisor.sensor_stamp()) {
+                (0, _) | (_, None) => 0,
+                (published, Some(s)) => published.saturating_sub(s.source_ns).max(1),
+            };
+            self.telemetry.snapshot_to_target_ns = u32::try_from(to_target_ns).unwrap_or(u32::MAX);
+            self.summary.worst_snapshot_to_target_ns =
+                self.summary.worst_snapshot_to_target_ns.max(to_target_ns);
             let end_ns = rt::monotonic_ns();
             let record = accounting.end_tick(&timing, end_ns);
             self.last_deadline_missed = record.deadline_missed;
@@ -298,6 +359,11 @@ impl ControlService {
             ticks += 1;
         }
         rt::leave_rt(&report);
+        self.summary.trigger = pacer.trigger();
+        self.summary.pacing = pacer.counts();
+        if let Pacer::Sensor(p) = pacer {
+            self.sensors_ready = Some(p.into_listener());
+        }
         let d = accounting.summary();
         let s = &mut self.summary;
         s.ticks = d.ticks;

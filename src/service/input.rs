@@ -39,6 +39,11 @@ impl<T: IpcPayload + WireMessage> InputChannel<T> {
         self.subscriber.update_connections()
     }
 
+    /// Header of the last sample received, valid or not (zeroed before any).
+    pub fn last_received_header(&self) -> &MessageHeader {
+        self.incoming.header()
+    }
+
     /// Samples received so far, valid or not.
     pub fn received(&self) -> u64 {
         self.received

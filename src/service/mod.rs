@@ -9,6 +9,7 @@ pub mod demo;
 pub mod fake_hw;
 pub mod gait_node;
 pub mod input;
+pub mod pacing;
 
 /// Largest sequence leap the service's own receivers (fake-hw's targets, the gait
 /// node's landing updates) accept within a publisher epoch; the controller's is
