@@ -84,6 +84,12 @@ impl TickWorkspace {
         &self.kin
     }
 
+    /// The snapshot the last target was built from (invariant 1 of `command.rs`
+    /// holds against it); None before the first.
+    pub fn last_q_used(&self) -> Option<&JointVector> {
+        self.last_q_used.as_ref()
+    }
+
     /// The QP of the last assembled tick (for differential tests and benches).
     pub fn problem(&self) -> &QpProblem {
         &self.problem

@@ -1,7 +1,9 @@
 //! `sidestep fake-hw`: the kinematic plant as a HAL stand-in. Publishes a sensor
 //! snapshot every period, follows the newest valid joint targets, anchors the
 //! support sole (from the gait reference) for the floating base. Doubles as the
-//! stress tool: it can publish NaN, wrong-version and backwards-sequence samples.
+//! stress tool: publish rate and jitter, drop-outs, and every kind of bad sample
+//! of `sim::corrupt` (NaN, out of range, wrong version, backwards, frozen,
+//! poisoned sequence, random bytes, encoder glitches) on a schedule.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -12,26 +14,28 @@ use crate::ipc::{self, IpcNode};
 use crate::model::N_JOINTS;
 use crate::msg::{
     self, fresh_publisher_epoch, GaitReferenceV1, JointTargetsV1, MessageHeader, SensorSnapshotV2,
-    FORMAT_VERSION,
 };
 use crate::rt::{self, PeriodicTimer};
+use crate::sim::corrupt::{corrupt_sensor, CorruptionCounts, Schedule};
+use crate::sim::rng::{seeded, RngExt};
 use crate::sim::{KinematicPlant, PlantSettings, Tracking};
-
-/// Fault injection: every Nth sample is corrupted in one way (0: never).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct FaultInjection {
-    pub nan_every: u64,
-    pub wrong_version_every: u64,
-    pub backwards_every: u64,
-}
 
 /// Fake-HAL options.
 #[derive(Clone, Debug)]
 pub struct FakeHwOptions {
     pub prefix: String,
+    /// Publish period (ns); the plant integrates over it (`--rate-hz`).
     pub period_ns: u64,
     pub tracking: Tracking,
-    pub faults: FaultInjection,
+    /// Which snapshots are corrupted, and how.
+    pub corruption: Schedule,
+    /// Each snapshot is published up to this long after its release (uniform), ns.
+    pub jitter_ns: u64,
+    /// Every Nth snapshot starts a drop-out of `dropout_ns` without publishing (0: never).
+    pub dropout_every: u64,
+    pub dropout_ns: u64,
+    /// Seed of the jitter and corruption draws.
+    pub seed: u64,
     /// Stop after this many snapshots (None: until SIGINT/SIGTERM).
     pub max_samples: Option<u64>,
 }
@@ -39,12 +43,14 @@ pub struct FakeHwOptions {
 /// What the fake HAL did.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct FakeHwSummary {
+    /// Snapshots published, corrupted ones included.
     pub published: u64,
+    /// Corrupted snapshots published, per kind.
+    pub corrupted: CorruptionCounts,
+    /// Drop-outs started.
+    pub dropouts: u64,
     pub targets_received: u64,
     pub targets_rejected: u64,
-    pub nan_sent: u64,
-    pub wrong_version_sent: u64,
-    pub backwards_sent: u64,
 }
 
 /// Runs the fake HAL until `stop` (or `max_samples`).
@@ -66,6 +72,7 @@ pub fn run_fake_hw(
         .map_err(e)?;
     let robot = &model.robot;
     let ranges = super::accepted_joint_ranges(model)?;
+    let (lower, upper) = (robot.lower_limits_rad(), robot.upper_limits_rad());
     let mut plant = KinematicPlant::new(
         robot,
         model.stance_rad,
@@ -80,15 +87,17 @@ pub fn run_fake_hw(
         JointTargetsV1::zeroed(),
         GaitReferenceV1::zeroed(),
     );
+    let mut previous = SensorSnapshotV2::zeroed();
     let mut target_q = model.stance_rad;
     let mut target_seq = crate::control::SequenceRule::new(super::MAX_SEQUENCE_JUMP);
+    let mut rng = seeded(options.seed);
     let epoch = fresh_publisher_epoch();
     let dt_s = options.period_ns as f64 * 1e-9;
     let mut summary = FakeHwSummary::default();
     let mut timer = PeriodicTimer::new(options.period_ns, rt::monotonic_ns() + options.period_ns);
     let mut seq = 0u64;
+    let mut silent_until_ns = 0u64;
     let max = options.max_samples.unwrap_or(u64::MAX);
-    let every = |n: u64, k: u64| n > 0 && k % n == n - 1;
     while !stop.load(Ordering::Relaxed) && summary.published < max {
         let timing = timer.wait_next();
         if let Ok(true) = targets_port.receive_latest(&mut targets) {
@@ -114,7 +123,19 @@ pub fn run_fake_hw(
                 _ => {}
             }
         }
-        let k = summary.published;
+        if timing.wake_ns < silent_until_ns {
+            continue;
+        }
+        let k = seq;
+        if options.dropout_every > 0 && k % options.dropout_every == options.dropout_every - 1 {
+            silent_until_ns = timing.wake_ns + options.dropout_ns;
+            summary.dropouts += 1;
+            seq += 1; // the lost sample's number stays unused: a gap, as on a real bus
+            continue;
+        }
+        if options.jitter_ns > 0 {
+            rt::sleep_until_ns(timing.wake_ns + rng.random_range(0..options.jitter_ns));
+        }
         snapshot.joint_count = N_JOINTS as u32;
         for i in 0..N_JOINTS {
             snapshot.q_rad[i] = plant.q_rad()[i];
@@ -135,20 +156,23 @@ pub fn run_fake_hw(
         snapshot.world_q_pelvis = [c.w, c.x, c.y, c.z];
         snapshot.imu_valid = 1;
         seq += 1;
-        let mut header = MessageHeader::new(seq, epoch, timing.wake_ns, rt::monotonic_ns());
+        let read_ns = rt::monotonic_ns();
+        snapshot.header = MessageHeader::new(seq, epoch, read_ns, read_ns);
         let mut out = snapshot;
-        if every(options.faults.nan_every, k) {
-            out.q_rad[3] = f64::NAN;
-            summary.nan_sent += 1;
-        } else if every(options.faults.wrong_version_every, k) {
-            header.format_version = FORMAT_VERSION + 1;
-            summary.wrong_version_sent += 1;
-        } else if every(options.faults.backwards_every, k) {
-            // An old sequence number: must be refused, and not reset the tracker.
-            header.sequence = seq.saturating_sub(10);
-            summary.backwards_sent += 1;
+        // `previous` is the last good sample: a frozen buffer repeats it.
+        if let Some(kind) = options.corruption.pick(k, &mut rng) {
+            corrupt_sensor(
+                &mut out,
+                kind,
+                &previous,
+                lower.as_slice(),
+                upper.as_slice(),
+                &mut rng,
+            );
+            summary.corrupted.record(kind);
+        } else {
+            previous = out;
         }
-        out.header = header;
         let _ = sensor_port.publish(&out);
         summary.published += 1;
     }

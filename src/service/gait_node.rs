@@ -1,6 +1,7 @@
 //! `sidestep gait`: runs the gait generator of a scenario in real time and publishes
 //! its reference and obstacles every period; applies the controller's landing
-//! updates (eq 31) to the remaining footsteps.
+//! updates (eq 31) to the remaining footsteps. Doubles as the stress tool for the
+//! gait and perception side: corrupted references and obstacle sets on a schedule.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -14,6 +15,16 @@ use crate::msg::{
 };
 use crate::rt::{self, PeriodicTimer};
 use crate::scenario::{support_leg, LandingFollower};
+use crate::sim::corrupt::{corrupt_gait, corrupt_obstacles, CorruptionCounts, Schedule};
+use crate::sim::rng::seeded;
+
+/// Bad samples the gait node sends on purpose.
+#[derive(Clone, Debug, Default)]
+pub struct GaitCorruption {
+    pub gait: Schedule,
+    pub obstacles: Schedule,
+    pub seed: u64,
+}
 
 /// What the gait node did.
 #[derive(Clone, Copy, Debug, Default)]
@@ -21,6 +32,8 @@ pub struct GaitSummary {
     pub ticks: u64,
     pub landing_updates: u64,
     pub landing_rejected: u64,
+    pub gait_corrupted: CorruptionCounts,
+    pub obstacles_corrupted: CorruptionCounts,
 }
 
 /// Runs `spec` to its end (then for `linger_s` more, holding the last reference),
@@ -29,6 +42,7 @@ pub fn run_gait(
     spec: &ScenarioSpec,
     prefix: &str,
     linger_s: f64,
+    corruption: &GaitCorruption,
     stop: &AtomicBool,
 ) -> Result<GaitSummary, String> {
     let e = |e: ipc::IpcError| e.to_string();
@@ -57,6 +71,9 @@ pub fn run_gait(
     let linger_ticks = (linger_s / spec.timing.period_s).round() as u64;
     let mut lingered = 0u64;
     let mut seq = 0u64;
+    let mut rng = seeded(corruption.seed);
+    // The last good samples: a frozen buffer repeats them.
+    let mut previous = (reference, obstacles);
     while !stop.load(Ordering::Relaxed) {
         let timing = timer.wait_next();
         if let Ok(true) = landing_port.receive_latest(&mut landing) {
@@ -93,8 +110,22 @@ pub fn run_gait(
         let now = rt::monotonic_ns();
         reference.header = MessageHeader::new(seq, epoch, timing.wake_ns, now);
         obstacles.header = MessageHeader::new(seq, epoch, timing.wake_ns, now);
-        let _ = gait_port.publish(&reference);
-        let _ = obstacle_port.publish(&obstacles);
+        let k = seq - 1;
+        let (mut gait_out, mut obstacles_out) = (reference, obstacles);
+        if let Some(kind) = corruption.gait.pick(k, &mut rng) {
+            corrupt_gait(&mut gait_out, kind, &previous.0, &mut rng);
+            summary.gait_corrupted.record(kind);
+        } else {
+            previous.0 = gait_out;
+        }
+        if let Some(kind) = corruption.obstacles.pick(k, &mut rng) {
+            corrupt_obstacles(&mut obstacles_out, kind, &previous.1, &mut rng);
+            summary.obstacles_corrupted.record(kind);
+        } else {
+            previous.1 = obstacles_out;
+        }
+        let _ = gait_port.publish(&gait_out);
+        let _ = obstacle_port.publish(&obstacles_out);
     }
     Ok(summary)
 }

@@ -74,41 +74,15 @@ enum Command {
         #[arg(long, default_value = "clock")]
         trigger: sidestep::service::pacing::Trigger,
     },
-    /// Publish a scenario's gait reference and obstacles in real time; apply landing updates.
-    Gait {
-        #[arg(long)]
-        scenario: String,
-        #[arg(long, default_value = DEFAULT_PREFIX)]
-        prefix: String,
-        /// Keep publishing the final reference this long after the plan ends (s).
-        #[arg(long, default_value_t = 0.5)]
-        linger_s: f64,
-    },
-    /// The kinematic plant as a HAL stand-in (and fault injector).
-    FakeHw {
-        #[arg(long)]
-        config: Option<PathBuf>,
-        #[arg(long, default_value = DEFAULT_PREFIX)]
-        prefix: String,
-        /// First-order lag of the joints (ms); default perfect tracking.
-        #[arg(long)]
-        lag_ms: Option<f64>,
-        /// Stop after this many snapshots.
-        #[arg(long)]
-        samples: Option<u64>,
-        /// Every Nth snapshot carries a NaN joint angle.
-        #[arg(long, default_value_t = 0)]
-        nan_every: u64,
-        /// Every Nth snapshot carries a wrong format version.
-        #[arg(long, default_value_t = 0)]
-        wrong_version_every: u64,
-        /// Every Nth snapshot carries an old sequence number.
-        #[arg(long, default_value_t = 0)]
-        backwards_every: u64,
-        /// Write the exit summary as JSON here.
-        #[arg(long)]
-        summary: Option<PathBuf>,
-    },
+    /// Publish a scenario's gait reference and obstacles in real time; apply landing
+    /// updates. Optionally corrupts its own samples (the gait/perception stress tool).
+    Gait(service_cmd::GaitArgs),
+    /// The kinematic plant as a HAL stand-in, and the stress tool for the HAL side.
+    FakeHw(service_cmd::FakeHwArgs),
+    /// Soak the controller's input path in process: randomized valid, bad (every kind,
+    /// random bytes included) and missing inputs; counts panics, non-finite outputs,
+    /// target steps and allocations, and times every tick.
+    Soak(service_cmd::SoakArgs),
     /// Read telemetry; write .hgrm dumps, a JSON summary and a latency plot.
     Monitor {
         #[arg(long, default_value = DEFAULT_PREFIX)]
@@ -195,30 +169,9 @@ fn main() -> ExitCode {
             connect_timeout_s,
             trigger,
         }),
-        Command::Gait {
-            scenario,
-            prefix,
-            linger_s,
-        } => service_cmd::gait(&scenario, &prefix, linger_s),
-        Command::FakeHw {
-            config,
-            prefix,
-            lag_ms,
-            samples,
-            nan_every,
-            wrong_version_every,
-            backwards_every,
-            summary,
-        } => service_cmd::fake_hw(service_cmd::FakeHwArgs {
-            config,
-            prefix,
-            lag_ms,
-            samples,
-            nan_every,
-            wrong_version_every,
-            backwards_every,
-            summary,
-        }),
+        Command::Gait(args) => service_cmd::gait(args),
+        Command::FakeHw(args) => service_cmd::fake_hw(args),
+        Command::Soak(args) => service_cmd::soak(args),
         Command::Monitor {
             prefix,
             out,

@@ -7,9 +7,13 @@ use sidestep::control::ControllerModel;
 use sidestep::rt::{install_shutdown_handler, RtConfig};
 use sidestep::service::control::{ControlOptions, ControlService};
 use sidestep::service::demo::{run_demo, DemoOptions};
-use sidestep::service::fake_hw::{run_fake_hw, FakeHwOptions, FaultInjection};
-use sidestep::service::gait_node::run_gait;
+use sidestep::service::fake_hw::{run_fake_hw, FakeHwOptions};
+use sidestep::service::gait_node::{run_gait, GaitCorruption};
+use sidestep::service::soak::{run_soak, SoakOptions};
+use sidestep::sim::corrupt::{Corruption, Schedule};
 use sidestep::sim::Tracking;
+
+use crate::DEFAULT_PREFIX;
 
 fn load(config: Option<PathBuf>) -> Result<LoadedConfig, String> {
     let path = config.unwrap_or_else(default_config_path);
@@ -52,6 +56,7 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
             svc.lock_memory,
         ),
     };
+    let summary_path = a.summary.map(checked_output).transpose()?;
     let mut service = ControlService::new(&loaded, &options)?;
     eprintln!(
         "sidestep control: prefix {}, period {} ms, trigger {}",
@@ -61,7 +66,7 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
     );
     let summary = service.run(&options, stop);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
-    if let Some(path) = a.summary {
+    if let Some(path) = summary_path {
         std::fs::write(&path, &json).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     eprintln!(
@@ -77,28 +82,139 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
     Ok(())
 }
 
-pub fn gait(scenario: &str, prefix: &str, linger_s: f64) -> Result<(), String> {
+/// `sidestep gait`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct GaitArgs {
+    #[arg(long)]
+    scenario: String,
+    #[arg(long, default_value = DEFAULT_PREFIX)]
+    prefix: String,
+    /// Keep publishing the final reference this long after the plan ends (s).
+    #[arg(long, default_value_t = 0.5)]
+    linger_s: f64,
+    /// Every Nth gait reference is bad in a way drawn at random (NaN, out of range,
+    /// wrong version, backwards, frozen, poisoned sequence, random bytes).
+    #[arg(long, default_value_t = 0)]
+    corrupt_gait_every: u64,
+    /// Every Nth obstacle set is bad in a way drawn at random, as above.
+    #[arg(long, default_value_t = 0)]
+    corrupt_obstacles_every: u64,
+    /// Corrupt only the first N samples of each.
+    #[arg(long)]
+    corrupt_until: Option<u64>,
+    /// Seed of the corruption draws.
+    #[arg(long, default_value_t = 2)]
+    seed: u64,
+}
+
+pub fn gait(a: GaitArgs) -> Result<(), String> {
     sidestep::ipc::iceoryx2_log_errors_only();
     let stop = install_shutdown_handler();
-    let spec = crate::scenario_cmd::resolve_scenario(scenario)?;
-    let s = run_gait(&spec, prefix, linger_s, stop)?;
+    let spec = crate::scenario_cmd::resolve_scenario(&a.scenario)?;
+    let kinds = Corruption::all(false);
+    let corruption = GaitCorruption {
+        gait: Schedule::mixed(a.corrupt_gait_every, kinds, a.corrupt_until),
+        obstacles: Schedule::mixed(a.corrupt_obstacles_every, kinds, a.corrupt_until),
+        seed: a.seed,
+    };
+    let s = run_gait(&spec, &a.prefix, a.linger_s, &corruption, stop)?;
     eprintln!(
-        "sidestep gait: {} ticks of {}, {} landing updates applied, {} refused",
-        s.ticks, spec.name, s.landing_updates, s.landing_rejected
+        "sidestep gait: {} ticks of {}, {} landing updates applied, {} refused; {} gait and {} obstacle samples corrupted",
+        s.ticks,
+        spec.name,
+        s.landing_updates,
+        s.landing_rejected,
+        s.gait_corrupted.total(),
+        s.obstacles_corrupted.total()
     );
     Ok(())
 }
 
-/// `sidestep fake-hw`.
-pub struct FakeHwArgs {
-    pub config: Option<PathBuf>,
-    pub prefix: String,
-    pub lag_ms: Option<f64>,
-    pub samples: Option<u64>,
+/// Corruption schedule shared by `fake-hw` and `gait`: every Nth sample is bad in
+/// one way (0: never; when several match, the first listed here wins).
+#[derive(clap::Args, Clone, Debug)]
+pub struct CorruptArgs {
+    /// Every Nth sample: random bytes over the whole payload.
+    #[arg(long, default_value_t = 0)]
+    pub garbage_every: u64,
+    /// Every Nth sample: a NaN in a used float.
+    #[arg(long, default_value_t = 0)]
     pub nan_every: u64,
+    /// Every Nth sample: a value out of its documented range.
+    #[arg(long, default_value_t = 0)]
+    pub out_of_range_every: u64,
+    /// Every Nth sample: a wrong format version.
+    #[arg(long, default_value_t = 0)]
     pub wrong_version_every: u64,
+    /// Every Nth sample: a sequence number 10 behind.
+    #[arg(long, default_value_t = 0)]
     pub backwards_every: u64,
-    pub summary: Option<PathBuf>,
+    /// Every Nth sample: the last good sample again, verbatim (a stuck buffer).
+    #[arg(long, default_value_t = 0)]
+    pub freeze_every: u64,
+    /// Every Nth sample: its sequence poisoned to 2^64 - 1.
+    #[arg(long, default_value_t = 0)]
+    pub seq_jump: u64,
+    /// Corrupt only the first N samples (then everything is good again).
+    #[arg(long)]
+    pub corrupt_until: Option<u64>,
+    /// Seed of the corruption draws.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+impl CorruptArgs {
+    /// The schedule these flags describe (`glitch_every` only for sensors).
+    pub fn schedule(&self, glitch_every: u64) -> Schedule {
+        Schedule {
+            every: vec![
+                (Corruption::Garbage, self.garbage_every),
+                (Corruption::NaN, self.nan_every),
+                (Corruption::OutOfRange, self.out_of_range_every),
+                (Corruption::WrongVersion, self.wrong_version_every),
+                (Corruption::Backwards, self.backwards_every),
+                (Corruption::Freeze, self.freeze_every),
+                (Corruption::SeqJump, self.seq_jump),
+                (Corruption::Glitch, glitch_every),
+            ],
+            until: self.corrupt_until,
+            ..Schedule::default()
+        }
+    }
+}
+
+/// `sidestep fake-hw`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct FakeHwArgs {
+    #[arg(long)]
+    config: Option<PathBuf>,
+    #[arg(long, default_value = DEFAULT_PREFIX)]
+    prefix: String,
+    /// First-order lag of the joints (ms); default perfect tracking.
+    #[arg(long)]
+    lag_ms: Option<f64>,
+    /// Stop after this many snapshots.
+    #[arg(long)]
+    samples: Option<u64>,
+    /// Publish rate (Hz); default 1 / robot.period_s.
+    #[arg(long)]
+    rate_hz: Option<f64>,
+    /// Publish each snapshot up to this late after its release (ms, uniform).
+    #[arg(long, default_value_t = 0.0)]
+    jitter_ms: f64,
+    /// Every Nth snapshot starts a drop-out of --dropout-ms without publishing.
+    #[arg(long, default_value_t = 0)]
+    dropout_every: u64,
+    #[arg(long, default_value_t = 100.0)]
+    dropout_ms: f64,
+    #[command(flatten)]
+    corrupt: CorruptArgs,
+    /// Every Nth snapshot: one joint jumps 0.1-0.5 rad inside its limits (a glitch).
+    #[arg(long, default_value_t = 0)]
+    glitch_every: u64,
+    /// Write the exit summary as JSON here.
+    #[arg(long)]
+    summary: Option<PathBuf>,
 }
 
 pub fn fake_hw(a: FakeHwArgs) -> Result<(), String> {
@@ -106,30 +222,134 @@ pub fn fake_hw(a: FakeHwArgs) -> Result<(), String> {
     let stop = install_shutdown_handler();
     let loaded = load(a.config)?;
     let model = ControllerModel::from_config(&loaded).map_err(|e| e.to_string())?;
+    let period_s = match a.rate_hz {
+        Some(hz) if hz.is_finite() && hz > 0.0 => 1.0 / hz,
+        Some(_) => return Err("--rate-hz must be > 0".into()),
+        None => loaded.config.robot.period_s,
+    };
+    let ms_to_ns = |ms: f64| (ms.max(0.0) * 1e6).round() as u64;
     let options = FakeHwOptions {
         prefix: a.prefix,
-        period_ns: (loaded.config.robot.period_s * 1e9).round() as u64,
+        period_ns: (period_s * 1e9).round() as u64,
         tracking: match a.lag_ms {
             Some(ms) if ms > 0.0 => Tracking::FirstOrderLag { tau_s: ms / 1e3 },
             _ => Tracking::Perfect,
         },
-        faults: FaultInjection {
-            nan_every: a.nan_every,
-            wrong_version_every: a.wrong_version_every,
-            backwards_every: a.backwards_every,
-        },
+        corruption: a.corrupt.schedule(a.glitch_every),
+        jitter_ns: ms_to_ns(a.jitter_ms),
+        dropout_every: a.dropout_every,
+        dropout_ns: ms_to_ns(a.dropout_ms),
+        seed: a.corrupt.seed,
         max_samples: a.samples,
     };
+    let summary_path = a.summary.map(checked_output).transpose()?;
     let s = run_fake_hw(&model, &options, stop)?;
-    if let Some(path) = a.summary {
+    if let Some(path) = summary_path {
         let json = serde_json::to_string_pretty(&s).map_err(|e| e.to_string())?;
         std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     eprintln!(
-        "sidestep fake-hw: {} snapshots ({} NaN, {} wrong version, {} backwards), {} targets taken, {} refused",
-        s.published, s.nan_sent, s.wrong_version_sent, s.backwards_sent, s.targets_received, s.targets_rejected
+        "sidestep fake-hw: {} snapshots ({} corrupted, {} drop-outs), {} targets taken, {} refused",
+        s.published,
+        s.corrupted.total(),
+        s.dropouts,
+        s.targets_received,
+        s.targets_rejected
     );
     Ok(())
+}
+
+/// `sidestep soak`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct SoakArgs {
+    /// Ticks to run.
+    #[arg(long, default_value_t = 1_000_000)]
+    ticks: u64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Probability that a channel's sample is bad.
+    #[arg(long, default_value_t = 0.35)]
+    bad_fraction: f64,
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Write soak.json and tick_ns.hgrm here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+pub fn soak(a: SoakArgs) -> Result<(), String> {
+    if !(0.0..=1.0).contains(&a.bad_fraction) {
+        return Err("--bad-fraction must be within [0, 1]".into());
+    }
+    let loaded = load(a.config)?;
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        checked_output(dir.join("soak.json"))?;
+    }
+    let options = SoakOptions {
+        ticks: a.ticks,
+        seed: a.seed,
+        bad_fraction: a.bad_fraction,
+        ..SoakOptions::default()
+    };
+    let r = run_soak(&loaded, &options)?;
+    let json = serde_json::to_string_pretty(&r).map_err(|e| e.to_string())?;
+    if let Some(dir) = &a.out {
+        std::fs::write(dir.join("soak.json"), &json).map_err(|e| e.to_string())?;
+        if let Some(h) = &r.tick_ns {
+            let text = sidestep::telemetry::percentile_distribution(&h.hist, 5, 1e3);
+            std::fs::write(dir.join("tick_ns.hgrm"), text).map_err(|e| e.to_string())?;
+        }
+    }
+    println!("{json}");
+    println!(
+        "soak: {} ticks in {:.1} s ({:.0} ticks/s), tick p50 {:.1} us, p99 {:.1} us, p99.9 {:.1} us, max {:.1} us; \
+         {:.1} % bad samples; panics {}, non-finite outputs {}, largest target step {:.4} rad; \
+         allocations {} on non-Clarabel ticks, {} on {} Clarabel ticks{}",
+        r.ticks,
+        r.seconds,
+        r.ticks_per_s,
+        r.tick_ns_p50 as f64 / 1e3,
+        r.tick_ns_p99 as f64 / 1e3,
+        r.tick_ns_p999 as f64 / 1e3,
+        r.tick_ns_max as f64 / 1e3,
+        100.0 * r.bad_share,
+        r.panics,
+        r.non_finite_outputs,
+        r.largest_target_step_rad,
+        r.allocations_other_ticks,
+        r.allocations_clarabel_ticks,
+        r.clarabel_ticks,
+        if r.allocation_counting { "" } else { " (allocation counting inactive)" }
+    );
+    if r.panics > 0 || r.non_finite_outputs > 0 {
+        return Err("the soak found panics or non-finite outputs".into());
+    }
+    Ok(())
+}
+
+/// Checks at start that `path` can be written (its directory exists and takes a
+/// file), so a long run is not lost at exit.
+pub fn checked_output(path: PathBuf) -> Result<PathBuf, String> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(format!(
+            "{}: directory {} does not exist",
+            path.display(),
+            dir.display()
+        ));
+    }
+    if path.is_dir() {
+        return Err(format!("{}: is a directory", path.display()));
+    }
+    let probe = dir.join(format!(".sidestep-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .map_err(|e| format!("{}: cannot write in {}: {e}", path.display(), dir.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(path)
 }
 
 pub fn demo(
