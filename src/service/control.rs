@@ -262,9 +262,8 @@ impl ControlService {
             ] {
                 let _ = ok;
             }
-            let _ = self.sensors.receive();
-            let _ = self.gait.receive();
-            let _ = self.obstacles.receive();
+            // Judged like the loop's samples, so the first tick starts from them.
+            self.report = self.poll_and_judge();
             let now = rt::monotonic_ns();
             let missing: Vec<&'static str> = [
                 (self.sensors.received(), "sensors"),
@@ -385,8 +384,9 @@ impl ControlService {
         self.summary.clone()
     }
 
-    /// One tick: poll → supervise → tick → publish. Returns whether Clarabel was called.
-    fn step(&mut self, timing: &TickTiming) -> bool {
+    /// Receives and checks the three inputs and lets the supervisor judge them
+    /// (the tick's inputs are then `self.supervisor.tick_inputs(&report)`).
+    fn poll_and_judge(&mut self) -> SupervisorReport {
         let ranges = &self.ranges;
         let sensor = poll_of(
             self.sensors.receive(),
@@ -409,15 +409,21 @@ impl ControlService {
         // The clock is read after the receives: a sample published a moment ago is
         // never taken for one from the future.
         let now_ns = rt::monotonic_ns();
-        let stages = &mut self.stages;
-        stages.received = now_ns;
-        let (inputs, report) = self.supervisor.supervise(&SupervisorInputs {
+        self.stages.received = now_ns;
+        self.supervisor.judge(&SupervisorInputs {
             now_ns,
             sensor,
             gait,
             obstacles,
             previous_deadline_missed: self.last_deadline_missed,
-        });
+        })
+    }
+
+    /// One tick: poll → supervise → tick → publish. Returns whether Clarabel was called.
+    fn step(&mut self, timing: &TickTiming) -> bool {
+        let report = self.poll_and_judge();
+        let inputs = self.supervisor.tick_inputs(&report);
+        let stages = &mut self.stages;
         stages.supervised = rt::monotonic_ns();
         let mut assembled_ns = 0;
         tick_staged(&self.model, &mut self.ws, &inputs, &mut self.out, || {

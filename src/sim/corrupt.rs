@@ -187,7 +187,8 @@ pub fn corrupt_obstacles(
 }
 
 /// Which sample gets which corruption: every `n`-th sample of each kind (0: never),
-/// the first kind that matches winning; then every `mixed_every`-th sample a kind
+/// the rarest (largest `n`) winning where several match, so that `--garbage-every 2
+/// --glitch-every 50` still sends its glitches; then every `mixed_every`-th sample a kind
 /// drawn at random from `mixed_kinds`; only for the first `until` samples.
 #[derive(Clone, Debug, Default)]
 pub struct Schedule {
@@ -216,7 +217,12 @@ impl Schedule {
             return None;
         }
         let hits = |n: u64| n > 0 && k % n == n - 1;
-        if let Some((c, _)) = self.every.iter().find(|(_, n)| hits(*n)) {
+        let rarest = self
+            .every
+            .iter()
+            .filter(|(_, n)| hits(*n))
+            .max_by_key(|(_, n)| *n);
+        if let Some((c, _)) = rarest {
             return Some(*c);
         }
         if hits(self.mixed_every) && !self.mixed_kinds.is_empty() {

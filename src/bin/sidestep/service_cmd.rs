@@ -131,7 +131,7 @@ pub fn gait(a: GaitArgs) -> Result<(), String> {
 }
 
 /// Corruption schedule shared by `fake-hw` and `gait`: every Nth sample is bad in
-/// one way (0: never; when several match, the first listed here wins).
+/// one way (0: never; where several match, the one with the largest N wins).
 #[derive(clap::Args, Clone, Debug)]
 pub struct CorruptArgs {
     /// Every Nth sample: random bytes over the whole payload.

@@ -111,6 +111,13 @@ impl Supervisor {
         &mut self,
         inputs: &SupervisorInputs<'_>,
     ) -> (TickInputs<'_>, SupervisorReport) {
+        let report = self.judge(inputs);
+        (self.tick_inputs(&report), report)
+    }
+
+    /// [`Self::supervise`] without building the tick's inputs (get them with
+    /// [`Self::tick_inputs`]): the shell's form, which keeps its other fields free.
+    pub fn judge(&mut self, inputs: &SupervisorInputs<'_>) -> SupervisorReport {
         let now = inputs.now_ns;
         let rule = self.settings.plausibility;
         let sensor = self
@@ -147,22 +154,26 @@ impl Supervisor {
         if self.obstacles.last().is_some() && !obstacles.fresh {
             faults |= FaultFlags::STALE_OBSTACLES;
         }
-        let report = SupervisorReport {
+        SupervisorReport {
             faults,
             sensor,
             gait,
             obstacles,
-        };
-        let tick_inputs = TickInputs {
-            q_rad: self.sensor.fresh_value(&sensor),
-            gait: self.gait.fresh_value(&gait),
+        }
+    }
+
+    /// The tick's inputs as judged by `report` (the last [`Self::judge`]).
+    #[must_use]
+    pub fn tick_inputs(&self, report: &SupervisorReport) -> TickInputs<'_> {
+        TickInputs {
+            q_rad: self.sensor.fresh_value(&report.sensor),
+            gait: self.gait.fresh_value(&report.gait),
             obstacles: self
                 .obstacles
-                .fresh_value(&obstacles)
+                .fresh_value(&report.obstacles)
                 .unwrap_or(&self.no_obstacles),
-            input_faults: faults,
-        };
-        (tick_inputs, report)
+            input_faults: report.faults,
+        }
     }
 
     /// Counts what the tick did with this tick's inputs. `published` is whether a
