@@ -2,10 +2,13 @@
 //! or node it concerns) and [`PortFault`] for the loop (`Copy`, no heap).
 
 use iceoryx2::node::NodeCreationFailure;
+use iceoryx2::port::listener::ListenerCreateError;
+use iceoryx2::port::notifier::{NotifierCreateError, NotifierNotifyError};
 use iceoryx2::port::publisher::PublisherCreateError;
 use iceoryx2::port::subscriber::SubscriberCreateError;
 use iceoryx2::port::{LoanError, ReceiveError, SendError};
 use iceoryx2::prelude::SemanticStringError;
+use iceoryx2::service::builder::event::EventOpenOrCreateError;
 use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenOrCreateError;
 use iceoryx2::service::service_name::ServiceNameError;
 
@@ -73,6 +76,32 @@ pub enum IpcError {
         /// iceoryx2's reason.
         source: SubscriberCreateError,
     },
+    /// The event service could not be opened or created (another process made
+    /// it with other limits, or as another messaging pattern).
+    #[error("cannot open or create event service {service:?}: {source}")]
+    EventService {
+        /// The full service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: EventOpenOrCreateError,
+    },
+    /// The notifier could not be created (e.g. the service's notifier slots
+    /// are taken).
+    #[error("cannot create notifier on {service:?}: {source}")]
+    NotifierCreation {
+        /// The full service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: NotifierCreateError,
+    },
+    /// The listener could not be created.
+    #[error("cannot create listener on {service:?}: {source}")]
+    ListenerCreation {
+        /// The full service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: ListenerCreateError,
+    },
 }
 
 /// A failure of one publish or receive in the loop: small, `Copy`, no heap.
@@ -88,4 +117,10 @@ pub enum PortFault {
     /// Receiving failed (e.g. a connection to a publisher could not be made).
     #[error("receive failed: {0}")]
     Receive(ReceiveError),
+    /// An event notification could not be sent.
+    #[error("notify failed: {0}")]
+    Notify(NotifierNotifyError),
+    /// Taking an event from the listener failed.
+    #[error("event wait failed")]
+    EventWait,
 }

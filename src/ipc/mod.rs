@@ -5,6 +5,8 @@
 //! ([`ChannelSpec`], [`SENSORS`] … [`TELEMETRY`]), and generic ports over any
 //! [`IpcPayload`]: [`LatestPublisher::publish`] and
 //! [`LatestSubscriber::receive_latest`], which neither allocate nor panic.
+//! Event services ([`EventSpec`], [`SENSORS_READY`]) carry the HAL's "snapshot
+//! ready" notification for the sensor-triggered loop.
 //!
 //! Pinned to 0.9.3 because 0.10 allocates on every loan. Latest-sample
 //! semantics: `subscriber_max_buffer_size(1)`, `buffer_size(1)`,
@@ -16,6 +18,7 @@
 
 mod channel;
 mod error;
+mod event;
 mod node;
 mod port;
 
@@ -24,6 +27,7 @@ pub use channel::{
     JOINT_TARGETS, LANDING, MAX_PREFIX_LEN, OBSTACLES, SENSORS, TELEMETRY,
 };
 pub use error::{IpcError, PortFault};
+pub use event::{EventListener, EventNotifier, EventSpec, SENSORS_READY};
 pub use node::{iceoryx2_log_errors_only, CleanupReport, IpcNode};
 pub use port::{IpcPayload, LatestPublisher, LatestSubscriber};
 

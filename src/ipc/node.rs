@@ -9,11 +9,13 @@ use std::time::Duration;
 
 use iceoryx2::config::Config;
 use iceoryx2::node::Node;
-use iceoryx2::prelude::{ipc, NodeBuilder, NodeName, ServiceName, SignalHandlingMode};
+use iceoryx2::prelude::{ipc, EventId, NodeBuilder, NodeName, ServiceName, SignalHandlingMode};
+use iceoryx2::service::port_factory::event::PortFactory as EventPortFactory;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
 use super::channel::{service_name, validate_prefix, ChannelSpec};
 use super::error::IpcError;
+use super::event::{EventListener, EventNotifier, EventSpec};
 use super::port::{IpcPayload, LatestPublisher, LatestSubscriber};
 
 /// How long start-up cleanup waits for a dead node another process is
@@ -138,6 +140,59 @@ impl IpcNode {
                 source,
             })?;
         Ok(LatestSubscriber::new(subscriber, factory, service, channel))
+    }
+
+    /// A notifier on the event service `spec`, sending `spec.event_id`.
+    pub fn notifier(&self, spec: &EventSpec) -> Result<EventNotifier, IpcError> {
+        let (service, factory) = self.open_event(spec)?;
+        let notifier = factory
+            .notifier_builder()
+            .default_event_id(EventId::new(spec.event_id))
+            .create()
+            .map_err(|source| IpcError::NotifierCreation {
+                service: service.clone(),
+                source,
+            })?;
+        Ok(EventNotifier::new(notifier, factory, service))
+    }
+
+    /// A listener on the event service `spec`.
+    pub fn listener(&self, spec: &EventSpec) -> Result<EventListener, IpcError> {
+        let (service, factory) = self.open_event(spec)?;
+        let listener =
+            factory
+                .listener_builder()
+                .create()
+                .map_err(|source| IpcError::ListenerCreation {
+                    service: service.clone(),
+                    source,
+                })?;
+        Ok(EventListener::new(listener, factory, service))
+    }
+
+    /// Opens or creates the event service `spec`: its notifier and listener
+    /// limits, every other setting iceoryx2's default (what every HAL asks for).
+    fn open_event(
+        &self,
+        spec: &EventSpec,
+    ) -> Result<(String, EventPortFactory<ipc::Service>), IpcError> {
+        let service = format!("{}/{}", self.prefix, spec.name);
+        let name = ServiceName::new(&service).map_err(|source| IpcError::InvalidServiceName {
+            service: service.clone(),
+            source,
+        })?;
+        let factory = self
+            .node
+            .service_builder(&name)
+            .event()
+            .max_notifiers(spec.max_notifiers)
+            .max_listeners(spec.max_listeners)
+            .open_or_create()
+            .map_err(|source| IpcError::EventService {
+                service: service.clone(),
+                source,
+            })?;
+        Ok((service, factory))
     }
 
     /// Opens or creates the latest-sample service for `channel`.

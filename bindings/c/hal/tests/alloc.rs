@@ -1,0 +1,142 @@
+//! The library's calls do not allocate after open: a counting global allocator in
+//! this test binary counts every allocation, reallocation and free made inside
+//! `sidestep_hal_publish_sensors`, `_notify`, `_read_targets` and
+//! `_read_telemetry` (called through their C ABI), first with nobody on the
+//! other side, then against a stand-in controller on every channel, with data
+//! flowing every round. The first contact with a peer (iceoryx2 maps its
+//! memory) is counted and printed, not hidden.
+
+mod support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Duration;
+
+use sidestep::msg::{JointTargetsV1, SensorSnapshotV1, TelemetryV1};
+use sidestep_hal::*;
+use support::*;
+
+struct CountingAllocator;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+static DEALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards every call to `System` unchanged; only counts.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        if COUNTING.load(Ordering::Relaxed) {
+            DEALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+const ROUNDS: u64 = 2_000;
+
+/// (allocations, deallocations) made inside `f`.
+fn counted<R>(f: impl FnOnce() -> R) -> (R, u64, u64) {
+    let (a0, d0) = (
+        ALLOCATIONS.load(Ordering::SeqCst),
+        DEALLOCATIONS.load(Ordering::SeqCst),
+    );
+    COUNTING.store(true, Ordering::SeqCst);
+    let r = f();
+    COUNTING.store(false, Ordering::SeqCst);
+    (
+        r,
+        ALLOCATIONS.load(Ordering::SeqCst) - a0,
+        DEALLOCATIONS.load(Ordering::SeqCst) - d0,
+    )
+}
+
+/// One HAL cycle through the C ABI: targets, snapshot, notify, telemetry.
+/// Returns (new targets, new telemetry samples, every call OK).
+fn cycle(
+    h: SidestepHal,
+    s: &SensorSnapshotV1,
+    t: &mut JointTargetsV1,
+    tel: &mut TelemetryV1,
+) -> (i32, i32, bool) {
+    let (rc_t, new_t) = read_targets(h, t);
+    let (rc_p, _) = publish(h, s);
+    let rc_n = sidestep_hal_notify(h);
+    let (rc_tel, new_tel) = read_telemetry(h, tel);
+    (new_t, new_tel, [rc_t, rc_p, rc_n, rc_tel] == [OK; 4])
+}
+
+/// The only test in this binary: the allocator counts process-wide.
+#[test]
+fn calls_after_open_do_not_allocate() {
+    let p = unique_prefix("alloc");
+    let h = open_ok(&p, 12);
+    let s = snapshot(12);
+    let (mut t, mut tel) = (JointTargetsV1::zeroed(), TelemetryV1::zeroed());
+
+    // Nobody on the other side.
+    let (all_ok, allocs, frees) =
+        counted(|| (0..ROUNDS).all(|_| cycle(h, &s, &mut t, &mut tel) == (0, 0, true)));
+    assert!(all_ok);
+    println!("{ROUNDS} cycles alone: {allocs} allocations, {frees} frees");
+    assert_eq!((allocs, frees), (0, 0));
+
+    // A controller appears: the first contact maps its memory, once.
+    let mut controller = FakeController::new(&p);
+    let mut seen = SensorSnapshotV1::zeroed();
+    let target = controller.target(12, 1);
+    controller.targets.publish(&target).unwrap();
+    let sample = controller.telemetry_sample(0, 0.02);
+    controller.telemetry.publish(&sample).unwrap();
+    let (first, allocs, frees) = counted(|| cycle(h, &s, &mut t, &mut tel));
+    println!("first cycle with a controller: {allocs} allocations, {frees} frees");
+    assert_eq!(first, (1, 1, true));
+    assert_eq!(controller.sensors.receive_latest(&mut seen), Ok(true));
+    assert_eq!(
+        controller
+            .sensors_ready
+            .timed_wait_one(Duration::from_secs(5)),
+        Ok(true)
+    );
+
+    // Steady state, data in both directions every round.
+    let (mut total_allocs, mut total_frees) = (0, 0);
+    for k in 0..ROUNDS {
+        let target = controller.target(12, k + 2);
+        controller.targets.publish(&target).unwrap();
+        let sample = controller.telemetry_sample(k + 1, 0.02);
+        controller.telemetry.publish(&sample).unwrap();
+        let (outcome, allocs, frees) = counted(|| cycle(h, &s, &mut t, &mut tel));
+        assert_eq!(outcome, (1, 1, true), "round {k}");
+        assert_eq!((t, tel.tick), (target, k + 1), "round {k}");
+        assert_eq!(controller.sensors.receive_latest(&mut seen), Ok(true));
+        assert_eq!(controller.sensors_ready.drain(), Ok(true));
+        total_allocs += allocs;
+        total_frees += frees;
+    }
+    println!(
+        "{ROUNDS} cycles against a controller: {total_allocs} allocations, {total_frees} frees"
+    );
+    assert_eq!((total_allocs, total_frees), (0, 0));
+    assert_eq!(sidestep_hal_close(h), OK);
+}
