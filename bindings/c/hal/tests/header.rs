@@ -21,7 +21,10 @@ use support::link::{compile, find_library, pkg_config, require_tool};
 use support::unique_prefix;
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../..")
+        .canonicalize()
+        .unwrap()
 }
 
 fn header() -> PathBuf {

@@ -21,12 +21,10 @@ pub struct Library {
 }
 
 /// Finds both library files of `profile_dir` (`target/<profile>`) and checks
-/// they are newer than every source they are built from (the crate, and the
-/// `sidestep` crate it links). Cargo writes them to `deps/` when it builds the
-/// library for tests, and copies them up for `cargo build -p sidestep-hal`:
-/// the newer of the two places is the current build.
+/// they are newer than every source they were built from. Cargo writes them to
+/// `deps/` when it builds the library for tests, and copies them up for `cargo
+/// build -p sidestep-hal`: the newer of the two places is the current build.
 pub fn find_library(repo: &Path, profile_dir: &Path) -> Result<Library, String> {
-    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
     let dir = [profile_dir.join("deps"), profile_dir.to_path_buf()]
         .into_iter()
         .filter_map(|d| modified(&d.join("libsidestep_hal.a")).map(|t| (t, d)))
@@ -45,14 +43,9 @@ pub fn find_library(repo: &Path, profile_dir: &Path) -> Result<Library, String> 
         archive: dir.join("libsidestep_hal.a"),
         dir,
     };
-    let sources = [
-        repo.join("bindings/c/hal/src"),
-        repo.join("bindings/c/hal/Cargo.toml"),
-        repo.join("src"),
-    ];
-    let newest = sources
-        .iter()
-        .filter_map(|p| newest_file(p))
+    let newest = library_sources(repo, &profile_dir.join("deps"))
+        .into_iter()
+        .filter_map(|p| modified(&p).map(|t| (t, p)))
         .max_by_key(|(t, _)| *t);
     for file in [&lib.shared, &lib.archive] {
         let built = modified(file).ok_or_else(|| {
@@ -75,17 +68,56 @@ pub fn find_library(repo: &Path, profile_dir: &Path) -> Result<Library, String> 
     Ok(lib)
 }
 
-/// The most recently modified file under `path` (or `path` itself).
-fn newest_file(path: &Path) -> Option<(SystemTime, PathBuf)> {
-    let meta = std::fs::metadata(path).ok()?;
-    if meta.is_file() {
-        return Some((meta.modified().ok()?, path.to_path_buf()));
-    }
-    std::fs::read_dir(path)
-        .ok()?
+fn modified(path: &Path) -> Option<SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+/// The source files the library was compiled from, read from cargo's dep-info
+/// in `deps`: the crate's own (`sidestep_hal.d`) and those of the newest build of
+/// the `sidestep` library it links (a `sidestep-<hash>.d` naming a `.rlib`).
+/// Files compiled only for tests or binaries are not among them.
+fn library_sources(repo: &Path, deps: &Path) -> Vec<PathBuf> {
+    let names_rlib = |p: &Path| {
+        std::fs::read_to_string(p).is_ok_and(|t| {
+            t.lines()
+                .any(|l| l.contains("/libsidestep-") && l.contains(".rlib:"))
+        })
+    };
+    let sidestep_info = std::fs::read_dir(deps)
+        .into_iter()
         .flatten()
-        .filter_map(|e| newest_file(&e.path()))
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.file_name()
+                .map(|n| n.to_string_lossy())
+                .is_some_and(|n| n.starts_with("sidestep-") && n.ends_with(".d"))
+        })
+        .filter(|p| names_rlib(p))
+        .filter_map(|p| modified(&p).map(|t| (t, p)))
         .max_by_key(|(t, _)| *t)
+        .map(|(_, p)| p);
+    let mut sources = Vec::new();
+    for info in [Some(deps.join("sidestep_hal.d")), sidestep_info]
+        .into_iter()
+        .flatten()
+    {
+        let Ok(text) = std::fs::read_to_string(&info) else {
+            continue;
+        };
+        // Each source is listed alone on a line as "path:".
+        for path in text.lines().filter_map(|l| l.strip_suffix(':')) {
+            if !path.contains(' ') {
+                let path = Path::new(path);
+                sources.push(if path.is_absolute() {
+                    path.to_path_buf()
+                } else {
+                    repo.join(path)
+                });
+            }
+        }
+    }
+    sources
 }
 
 /// The compile and link flags of the pkg-config template.
