@@ -111,13 +111,17 @@ int sidestep_hal_notify(SidestepHal handle);
 
 /* Copies the newest joint targets into *targets and sets *is_new to 1 when a new
  * valid sample arrived since the last call; otherwise *is_new is 0 and *targets is
- * untouched. Check targets->fault_flags (SIDESTEP_FAULT_HOLD, ...) and
- * targets->input_sensor_sequence (the snapshot they were computed from). */
+ * untouched. A target for another joint count (SIDESTEP_HAL_ERROR_JOINT_COUNT) or
+ * breaking the wire contract (SIDESTEP_HAL_ERROR_SAMPLE_REJECTED) is dropped the
+ * same way: keep commanding the last good one. Check targets->fault_flags
+ * (SIDESTEP_FAULT_HOLD, ...) and targets->input_sensor_sequence (the snapshot they
+ * were computed from). */
 int sidestep_hal_read_targets(SidestepHal handle, SidestepJointTargetsV1 *targets, int *is_new);
 
 /* Copies the oldest unread telemetry sample (one per controller tick, queued up to
  * 1024 deep) into *telemetry and sets *is_new to 1; 0 and *telemetry untouched when
- * none is waiting. Call until *is_new is 0 to see every tick. */
+ * none is waiting (or the sample was dropped: SIDESTEP_HAL_ERROR_SAMPLE_REJECTED).
+ * Call until *is_new is 0 to see every tick. */
 int sidestep_hal_read_telemetry(SidestepHal handle, SidestepTelemetryV1 *telemetry,
                                 int *is_new);
 
