@@ -290,7 +290,7 @@ mod tests {
     use crate::sim::rng::seeded;
 
     #[test]
-    fn the_schedule_picks_the_first_matching_kind_until_its_end() {
+    fn the_schedule_picks_the_rarest_matching_kind_until_its_end() {
         let s = Schedule {
             every: vec![(Corruption::Garbage, 2), (Corruption::Glitch, 3)],
             until: Some(10),
@@ -302,9 +302,10 @@ mod tests {
         assert_eq!(picks[2], Some(Corruption::Glitch));
         assert_eq!(
             picks[5],
-            Some(Corruption::Garbage),
-            "2 wins over 3 at k = 5"
+            Some(Corruption::Glitch),
+            "the rarer wins at k = 5"
         );
+        assert_eq!(picks[3], Some(Corruption::Garbage));
         assert_eq!(picks[0], None);
         assert_eq!(picks[11], None, "after `until`");
         let m = Schedule::mixed(1, Corruption::all(false), None);

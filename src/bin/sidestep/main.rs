@@ -42,6 +42,12 @@ enum Command {
         /// Controller config (default: config/coman.toml).
         #[arg(long)]
         config: Option<PathBuf>,
+        /// Passed to `control --core` (-1: unpinned; default service.cpu_core).
+        #[arg(long, allow_hyphen_values = true)]
+        core: Option<i64>,
+        /// Passed to `control --priority` (0: default scheduler).
+        #[arg(long)]
+        priority: Option<i32>,
     },
     /// The real-time controller service.
     Control {
@@ -147,7 +153,18 @@ fn main() -> ExitCode {
             out,
             prefix,
             config,
-        } => service_cmd::demo(scenario, out, prefix, config),
+            core,
+            priority,
+        } => {
+            let mut control_args = Vec::new();
+            if let Some(c) = core {
+                control_args.extend(["--core".to_string(), c.to_string()]);
+            }
+            if let Some(p) = priority {
+                control_args.extend(["--priority".to_string(), p.to_string()]);
+            }
+            service_cmd::demo(scenario, out, prefix, config, control_args)
+        }
         Command::Control {
             config,
             prefix,

@@ -357,6 +357,7 @@ pub fn demo(
     out: PathBuf,
     prefix: Option<String>,
     config: Option<PathBuf>,
+    control_args: Vec<String>,
 ) -> Result<(), String> {
     let stop = install_shutdown_handler();
     let options = DemoOptions {
@@ -364,7 +365,7 @@ pub fn demo(
         out: out.clone(),
         prefix: prefix.unwrap_or_else(|| format!("sidestep_demo_{}", std::process::id())),
         config,
-        control_args: Vec::new(),
+        control_args,
     };
     eprintln!(
         "sidestep demo: {} over iceoryx2 prefix {}, writing to {}",
