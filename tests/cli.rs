@@ -76,3 +76,47 @@ fn a_bad_scenario_file_is_refused_with_key_and_reason() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("feet.clearance_m"), "{err}");
 }
+
+/// An output path is checked before the service starts, not found broken at exit.
+#[test]
+fn a_summary_path_in_a_missing_directory_is_refused_at_start() {
+    let missing = std::env::temp_dir()
+        .join(format!("sidestep-nodir-{}", std::process::id()))
+        .join("s.json");
+    let p = format!("sidestep_test_cli_summary_{}", std::process::id());
+    for cmd in ["control", "fake-hw"] {
+        // Without --ticks/--samples these would run until stopped: they must end at once.
+        let (code, _, err) = run(&[cmd, "--prefix", &p, "--summary", missing.to_str().unwrap()]);
+        assert_ne!(code, 0, "{cmd}: {err}");
+        assert!(err.contains("does not exist"), "{cmd}: {err}");
+        assert!(
+            !err.contains("prefix sidestep_test"),
+            "{cmd} started before refusing: {err}"
+        );
+    }
+    let (code, _, err) = run(&["soak", "--ticks", "10", "--out", "/proc/sidestep-no"]);
+    assert_ne!(code, 0, "{err}");
+}
+
+/// `--period-ms` sets both the timer and the tick's integration step.
+#[test]
+fn the_period_option_sets_the_integration_step_too() {
+    use sidestep::config::{default_config_path, load_controller_config};
+    use sidestep::service::control::{ControlOptions, ControlService};
+    let loaded = load_controller_config(&default_config_path()).unwrap();
+    for period_ns in [1_000_000u64, 5_000_000, 2_500_000] {
+        let options = ControlOptions {
+            prefix: format!(
+                "sidestep_test_cli_period_{}_{period_ns}",
+                std::process::id()
+            ),
+            max_ticks: Some(1),
+            period_ns,
+            connect_timeout_s: 0.0,
+            trigger: Default::default(),
+            rt: sidestep::rt::RtConfig::from_service_keys(-1, 0, false),
+        };
+        let service = ControlService::new(&loaded, &options).unwrap();
+        assert_eq!(service.model().period_s, period_ns as f64 * 1e-9);
+    }
+}

@@ -219,7 +219,10 @@ impl IpcNode {
             .open_or_create()
             .map_err(|source| IpcError::Service {
                 service: service.clone(),
-                payload: core::any::type_name::<T>(),
+                // The wire type name (`sidestep::SensorSnapshotV2`), which is what
+                // a peer must match, not the Rust path.
+                // SAFETY: `type_name` has no precondition; it returns the derive's string.
+                payload: unsafe { <T as iceoryx2::prelude::ZeroCopySend>::type_name() },
                 source,
             })?;
         Ok((service, factory))

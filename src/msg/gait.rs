@@ -198,7 +198,6 @@ impl WireMessage for GaitReferenceV1 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::arbitrary;
     use super::*;
     use proptest::prelude::*;
 
@@ -292,14 +291,6 @@ mod tests {
             floats[i] = f64::NAN;
             let rejected_as_non_finite = matches!(g.validate(), Err(RejectReason::NonFinite { .. }));
             prop_assert!(rejected_as_non_finite);
-        }
-
-        #[test]
-        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 440)) {
-            let mut g: GaitReferenceV1 = arbitrary(&bytes);
-            let _ = g.validate();
-            g.header = MessageHeader::default();
-            let _ = g.validate();
         }
     }
 }

@@ -95,9 +95,7 @@ impl WireMessage for LandingUpdateV1 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::arbitrary;
     use super::*;
-    use proptest::prelude::*;
 
     #[test]
     fn codes_and_shift_are_checked() {
@@ -129,15 +127,5 @@ mod tests {
         // SAFETY: calling `type_name` has no precondition.
         let derived = unsafe { <LandingUpdateV1 as ZeroCopySend>::type_name() };
         assert_eq!(derived, LandingUpdateV1::TYPE_NAME);
-    }
-
-    proptest! {
-        #[test]
-        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 72)) {
-            let mut l: LandingUpdateV1 = arbitrary(&bytes);
-            let _ = l.validate();
-            l.header = MessageHeader::default();
-            let _ = l.validate();
-        }
     }
 }

@@ -29,6 +29,8 @@
     )
 )]
 
+#[cfg(test)]
+mod accepted;
 mod check;
 pub mod codes;
 mod gait;

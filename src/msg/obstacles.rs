@@ -145,7 +145,6 @@ impl WireMessage for ObstaclesV1 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::arbitrary;
     use super::*;
     use proptest::prelude::*;
 
@@ -208,15 +207,6 @@ mod tests {
             o.obstacles[k].world_p_center_m[axis] = f64::NAN;
             prop_assert_eq!(o.validate(), Err(RejectReason::NonFinite {
                 field: MsgField::ObstacleCenter, index: (3 * k + axis) as u16 }));
-        }
-
-        #[test]
-        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 1456), count in 0u32..20) {
-            let mut o: ObstaclesV1 = arbitrary(&bytes);
-            let _ = o.validate();
-            o.header = MessageHeader::default();
-            o.count = count;
-            let _ = o.validate();
         }
     }
 }

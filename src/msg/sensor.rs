@@ -192,7 +192,6 @@ impl WireMessage for SensorSnapshotV2 {
 #[cfg(test)]
 mod tests {
     use super::super::limits::tests::coman_like;
-    use super::super::test_util::arbitrary;
     use super::*;
     use proptest::prelude::*;
 
@@ -334,17 +333,6 @@ mod tests {
                 RejectReason::NonFinite { field, index }
             };
             prop_assert_eq!(s.validate(&coman_like()), Err(expected));
-        }
-
-        /// Any bit pattern validates without panicking.
-        #[test]
-        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 488), count in 0u32..20) {
-            let mut s: SensorSnapshotV2 = arbitrary(&bytes);
-            let _ = s.validate(&coman_like());
-            s.header = MessageHeader::default();
-            s.joint_count = count;
-            let _ = s.validate(&coman_like());
-            let _ = s.q_rad_used();
         }
     }
 }

@@ -134,9 +134,7 @@ impl WireMessage for JointTargetsV1 {
 #[cfg(test)]
 mod tests {
     use super::super::limits::tests::coman_like;
-    use super::super::test_util::arbitrary;
     use super::*;
-    use proptest::prelude::*;
 
     fn valid() -> JointTargetsV1 {
         JointTargetsV1 {
@@ -184,17 +182,5 @@ mod tests {
         // SAFETY: calling `type_name` has no precondition.
         let derived = unsafe { <JointTargetsV1 as ZeroCopySend>::type_name() };
         assert_eq!(derived, JointTargetsV1::TYPE_NAME);
-    }
-
-    proptest! {
-        #[test]
-        fn any_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 328), count in 0u32..20) {
-            let mut t: JointTargetsV1 = arbitrary(&bytes);
-            let _ = t.validate(&coman_like());
-            t.header = MessageHeader::default();
-            t.joint_count = count;
-            let _ = t.validate(&coman_like());
-            let _ = t.qdot_target_rad_s_used();
-        }
     }
 }

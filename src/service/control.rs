@@ -245,6 +245,11 @@ impl ControlService {
         })
     }
 
+    /// The frozen model the loop runs (its `period_s` is the service's period).
+    pub fn model(&self) -> &ControllerModel {
+        &self.model
+    }
+
     /// Connects every port to the peers present, waiting up to `timeout_s` until a
     /// sensor and a gait sample (valid or not) have been received: mapping a peer's
     /// shared memory allocates, and must happen before the loop. Returns the names of
