@@ -83,11 +83,9 @@ fn an_obstacle_out_of_reach_is_culled_without_a_hold() {
         assert_eq!(rig.out.report.obstacles_used, 1, "only the near one");
         assert_eq!(rig.ws.slot_obstacle[0], 1);
     }
-    assert!(
-        rig.model.obstacle_reach_m > 0.5 && rig.model.obstacle_reach_m < 1.5,
-        "{}",
-        rig.model.obstacle_reach_m
-    );
+    let reach = rig.model.obstacle_reach_m;
+    eprintln!("obstacle reach {reach:.3} m");
+    assert!(reach > 0.5 && reach < 1.5, "{reach}");
 }
 
 #[test]
