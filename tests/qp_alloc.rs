@@ -115,7 +115,9 @@ fn warm_path_allocates_nothing() {
     for (path, allocations, _) in &log {
         let expected = match path {
             SolvePath::Warm | SolvePath::WarmCorrected => 0,
-            SolvePath::Clarabel | SolvePath::Failed => CLARABEL_ALLOCATIONS_PER_SOLVE,
+            SolvePath::Clarabel | SolvePath::Relaxed | SolvePath::Failed => {
+                CLARABEL_ALLOCATIONS_PER_SOLVE
+            }
         };
         assert_eq!(*allocations, expected, "{path:?}");
     }

@@ -86,7 +86,7 @@ fn warm_path_agrees_with_clarabel_on_100k_qps() {
                     tally.clarabel += 1;
                     continue;
                 }
-                SolvePath::Failed => {
+                SolvePath::Relaxed | SolvePath::Failed => {
                     tally.failed += 1;
                     continue;
                 }

@@ -100,7 +100,8 @@ extern "C" {
 #define SIDESTEP_FAULT_OBSTACLES_TRUNCATED (1u << 12)
 #define SIDESTEP_FAULT_STALE_OBSTACLES (1u << 13)
 #define SIDESTEP_FAULT_INSIDE_SECURITY_DISTANCE (1u << 14)
-#define SIDESTEP_FAULT_COUNT 15
+#define SIDESTEP_FAULT_QP_RELAXED (1u << 15)
+#define SIDESTEP_FAULT_COUNT 16
 
 /* ---- nested structs ------------------------------------------------------ */
 

@@ -136,6 +136,22 @@ pub struct SolverSection {
     pub warm_tol_stationarity: f64,
     pub warm_tol_feasibility: f64,
     pub warm_max_corrections: u32,
+    /// ℓ1 weight of a slack in the relaxed QP, relative to the problem's scale
+    /// (default 1e4: far above every task, so a row is given up only as far as the
+    /// joint bounds force it).
+    #[serde(default = "default_relaxed_weight_l1")]
+    pub relaxed_weight_l1: f64,
+    /// Quadratic weight of a slack in the relaxed QP (default 1).
+    #[serde(default = "default_relaxed_weight_quadratic")]
+    pub relaxed_weight_quadratic: f64,
+}
+
+fn default_relaxed_weight_l1() -> f64 {
+    1e4
+}
+
+fn default_relaxed_weight_quadratic() -> f64 {
+    1.0
 }
 
 /// `[service]`: the real-time loop around the tick.
@@ -208,6 +224,8 @@ pub(crate) const KNOWN_KEYS: &[(&str, &[&str])] = &[
             "warm_tol_stationarity",
             "warm_tol_feasibility",
             "warm_max_corrections",
+            "relaxed_weight_l1",
+            "relaxed_weight_quadratic",
         ],
     ),
     (

@@ -255,6 +255,11 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
         ("solver.tol_gap_rel", s.tol_gap_rel),
         ("solver.warm_tol_stationarity", s.warm_tol_stationarity),
         ("solver.warm_tol_feasibility", s.warm_tol_feasibility),
+        ("solver.relaxed_weight_l1", s.relaxed_weight_l1),
+        (
+            "solver.relaxed_weight_quadratic",
+            s.relaxed_weight_quadratic,
+        ),
     ] {
         p.positive(key, v);
     }

@@ -18,7 +18,8 @@ impl FaultFlags {
     /// An obstacle sample was rejected this tick (the previous obstacles are kept
     /// while fresh).
     pub const OBSTACLES_REJECTED: Self = Self(1 << 4);
-    /// The QP was infeasible: a safe command was published instead.
+    /// The QP was infeasible: the relaxed solution (with QP_RELAXED) or a hold was
+    /// published instead.
     pub const QP_INFEASIBLE: Self = Self(1 << 5);
     /// The solver reported a numerical error.
     pub const QP_NUMERICAL_ERROR: Self = Self(1 << 6);
@@ -38,12 +39,16 @@ impl FaultFlags {
     pub const STALE_OBSTACLES: Self = Self(1 << 13);
     /// A collision pair is closer than d_s (the damper pushes it apart).
     pub const INSIDE_SECURITY_DISTANCE: Self = Self(1 << 14);
+    /// The QP was infeasible and the relaxed QP's solution was published (collision
+    /// rows softened by penalised slacks, joint and velocity bounds hard); raised
+    /// with QP_INFEASIBLE.
+    pub const QP_RELAXED: Self = Self(1 << 15);
 
     /// No fault.
     pub const NONE: Self = Self(0);
 
     /// Every flag with its name, for printing and documentation.
-    pub const NAMES: [(Self, &'static str); 15] = [
+    pub const NAMES: [(Self, &'static str); 16] = [
         (Self::STALE_SENSOR, "STALE_SENSOR"),
         (Self::NO_GAIT_REFERENCE, "NO_GAIT_REFERENCE"),
         (Self::SENSOR_REJECTED, "SENSOR_REJECTED"),
@@ -59,6 +64,7 @@ impl FaultFlags {
         (Self::OBSTACLES_TRUNCATED, "OBSTACLES_TRUNCATED"),
         (Self::STALE_OBSTACLES, "STALE_OBSTACLES"),
         (Self::INSIDE_SECURITY_DISTANCE, "INSIDE_SECURITY_DISTANCE"),
+        (Self::QP_RELAXED, "QP_RELAXED"),
     ];
 
     /// True when every bit of `other` is set.

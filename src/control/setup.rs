@@ -186,6 +186,9 @@ impl ControllerModel {
                 warm_tol_feasibility: c.solver.warm_tol_feasibility,
                 warm_max_corrections: c.solver.warm_max_corrections,
                 warm_start_enabled: true,
+                relaxed_weight_l1: c.solver.relaxed_weight_l1,
+                relaxed_weight_quadratic: c.solver.relaxed_weight_quadratic,
+                ..SolverSettings::default()
             },
             stance_rad,
             joint_range_margin_rad: c.service.joint_range_margin_rad,

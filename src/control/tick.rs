@@ -16,7 +16,7 @@ use crate::model::{
 };
 use crate::qp::bounds::joint_bounds_to;
 use crate::qp::tasks::{cartesian_reference, joint_task_target, objective_to, Twist};
-use crate::qp::QpStatus;
+use crate::qp::{QpStatus, SolvePath};
 
 /// Runs one control tick. See the module header for the contract.
 ///
@@ -161,6 +161,10 @@ pub fn solve(
     out.report.qp = outcome;
     match outcome.status {
         QpStatus::Solved | QpStatus::AlmostSolved => {}
+        // Infeasible, but the relaxed QP answered: publish it, flagged.
+        QpStatus::Infeasible if outcome.path == SolvePath::Relaxed => {
+            faults |= FaultFlags::QP_INFEASIBLE | FaultFlags::QP_RELAXED;
+        }
         status => {
             faults |= match status {
                 QpStatus::Infeasible => FaultFlags::QP_INFEASIBLE,

@@ -94,6 +94,8 @@ pub struct SolverShare {
     pub warm: usize,
     pub warm_corrected: usize,
     pub clarabel: usize,
+    /// Infeasible ticks that published the relaxed QP's answer.
+    pub relaxed: usize,
     pub failed: usize,
     /// clarabel / ticks.
     pub clarabel_share: f64,
@@ -194,6 +196,7 @@ pub(crate) fn compute_metrics(run: &ScenarioRun, spec: &ScenarioSpec) -> Metrics
             SolvePath::Warm => share.warm += 1,
             SolvePath::WarmCorrected => share.warm_corrected += 1,
             SolvePath::Clarabel => share.clarabel += 1,
+            SolvePath::Relaxed => share.relaxed += 1,
             SolvePath::Failed => share.failed += 1,
         }
         faults |= r.faults;

@@ -353,7 +353,7 @@ impl ControlService {
         match report.qp.path {
             SolvePath::Warm | SolvePath::WarmCorrected => sm.warm_ticks += 1,
             SolvePath::Clarabel => sm.clarabel_ticks += 1,
-            SolvePath::Failed => {}
+            SolvePath::Relaxed | SolvePath::Failed => {}
         }
         if report.faults.contains(FaultFlags::HOLD) {
             sm.hold_ticks += 1;

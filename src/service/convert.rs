@@ -124,6 +124,7 @@ pub fn wire_solve_path(path: SolvePath, held: bool) -> u8 {
         match path {
             SolvePath::Warm | SolvePath::WarmCorrected => msg::SolvePath::Warm,
             SolvePath::Clarabel => msg::SolvePath::Clarabel,
+            SolvePath::Relaxed => msg::SolvePath::Relaxed,
             SolvePath::Failed => msg::SolvePath::Hold,
         }
     };

@@ -170,7 +170,9 @@ impl ClarabelBackend {
 }
 
 /// Clarabel settings that keep in-place updates allowed (DESIGN "Facts measured").
-fn clarabel_settings(settings: &SolverSettings) -> Result<DefaultSettings<f64>, QpSetupError> {
+pub(crate) fn clarabel_settings(
+    settings: &SolverSettings,
+) -> Result<DefaultSettings<f64>, QpSetupError> {
     let check = |key: &'static str, value: f64| {
         if value.is_finite() && value > 0.0 {
             Ok(value)

@@ -21,6 +21,8 @@ mod equality;
 pub mod kkt;
 mod problem;
 pub mod random;
+mod relaxed;
+mod relaxed_clarabel;
 mod types;
 mod warm;
 
@@ -29,10 +31,12 @@ use ::clarabel::solver::SolverStatus;
 pub use active_set::BoundState;
 pub use kkt::{kkt_residuals, max_violation, KktResiduals};
 pub use problem::{QpProblem, VarMatrix, VarVector, DISABLED_ROW_RHS, N_VARS};
-pub use types::{QpOutcome, QpSetupError, QpStatus, SolvePath, SolverSettings};
+pub use relaxed::RelaxedWeights;
+pub use types::{QpOutcome, QpSetupError, QpStatus, SolvePath, SolverBackend, SolverSettings};
 
 use active_set::SolutionState;
 use clarabel::ClarabelBackend;
+use relaxed_clarabel::ClarabelRelaxed;
 use warm::{WarmResult, WarmStart};
 
 /// Largest constraint violation (row units, rad/s for bounds) accepted from a
@@ -52,6 +56,7 @@ pub const ALMOST_SOLVED_MAX_STATIONARITY_REL: f64 = 1e-6;
 /// set and multipliers.
 pub struct QpSolver {
     clarabel: ClarabelBackend,
+    relaxed_clarabel: ClarabelRelaxed,
     settings: SolverSettings,
     n_rows: usize,
     p_sym: VarMatrix,
@@ -76,8 +81,24 @@ impl QpSolver {
                 });
             }
         }
+        for (key, value) in [
+            ("relaxed_weight_l1", settings.relaxed_weight_l1),
+            (
+                "relaxed_weight_quadratic",
+                settings.relaxed_weight_quadratic,
+            ),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(QpSetupError::InvalidSetting {
+                    key,
+                    value,
+                    reason: "must be finite and > 0",
+                });
+            }
+        }
         Ok(Self {
             clarabel: ClarabelBackend::new(n_rows, settings)?,
+            relaxed_clarabel: ClarabelRelaxed::new(n_rows, settings)?,
             settings: settings.clone(),
             n_rows,
             p_sym: VarMatrix::identity(),
@@ -92,17 +113,83 @@ impl QpSolver {
         self.n_rows
     }
 
-    /// Solves `problem` into `x` (rad/s). `x` is meaningful only when the status
-    /// has a solution (Solved, or AlmostSolved after the residual check);
-    /// otherwise it is zero. Invalid data (non-finite, lb > ub, wrong row count)
-    /// gives `InvalidInput` without calling Clarabel. Hot path: no allocation
-    /// here (Clarabel's `solve()` makes its own), no panic.
+    /// Solves `problem` into `x` (rad/s). `x` is meaningful only when the
+    /// outcome has an answer ([`QpOutcome::has_answer`]): the hard optimum
+    /// (Solved, or AlmostSolved after the residual check), or, when the hard QP
+    /// is infeasible, the relaxed QP's solution (status Infeasible, path
+    /// Relaxed; see `relaxed.rs`). Otherwise x is zero. Invalid data
+    /// (non-finite, lb > ub, wrong row count) gives `InvalidInput` without
+    /// calling a solver. Hot path: no allocation here (Clarabel's `solve()`
+    /// makes its own), no panic.
     pub fn solve(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
         x.fill(0.0);
         if !problem.is_valid(self.n_rows) {
             return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
         }
         problem.symmetric_hessian_to(&mut self.p_sym);
+        let hard = self.solve_hard(problem, x);
+        if hard.status != QpStatus::Infeasible {
+            return hard;
+        }
+        self.solve_relaxed(problem, x, hard)
+    }
+
+    /// The relaxed QP after an infeasibility certificate: its x (status stays
+    /// Infeasible, path Relaxed), or no answer. The warm-start state keeps the
+    /// last hard solution's active set.
+    fn solve_relaxed(
+        &mut self,
+        problem: &QpProblem,
+        x: &mut VarVector,
+        hard: QpOutcome,
+    ) -> QpOutcome {
+        let relaxed = self.relaxed_to(problem, x);
+        let iterations = hard.iterations + relaxed.iterations;
+        let corrections = hard.corrections + relaxed.corrections;
+        if relaxed.status != QpStatus::Solved {
+            return QpOutcome::failed(QpStatus::Infeasible, iterations, corrections);
+        }
+        QpOutcome {
+            status: QpStatus::Infeasible,
+            iterations,
+            corrections,
+            ..relaxed
+        }
+    }
+
+    /// Solves the relaxed QP of `problem` alone (see `relaxed.rs`), whether or
+    /// not the hard one is feasible: status Solved and path Relaxed with x, or
+    /// a failure with x = 0. `max_violation` is the hard QP's violation by x.
+    /// For the differential tests; the tick reaches it through [`Self::solve`].
+    pub fn solve_relaxed_only(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
+        x.fill(0.0);
+        if !problem.is_valid(self.n_rows) {
+            return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
+        }
+        self.relaxed_to(problem, x)
+    }
+
+    /// The relaxed solve on validated data.
+    fn relaxed_to(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
+        let weights = RelaxedWeights::of(problem, &self.settings);
+        match self.relaxed_clarabel.solve(problem, &weights, x) {
+            Ok(iterations) => QpOutcome {
+                status: QpStatus::Solved,
+                path: SolvePath::Relaxed,
+                iterations,
+                corrections: 0,
+                stationarity_residual: 0.0,
+                max_violation: kkt::max_violation(problem, x),
+            },
+            Err(iterations) => {
+                x.fill(0.0);
+                QpOutcome::failed(QpStatus::NumericalError, iterations, 0)
+            }
+        }
+    }
+
+    /// Solves the hard QP (P already mirrored into `p_sym`).
+    fn solve_hard(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
         let mut corrections = 0;
         if self.settings.warm_start_enabled {
             match self

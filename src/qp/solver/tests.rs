@@ -186,9 +186,9 @@ proptest! {
 }
 
 #[test]
-fn infeasible_problem_reports_infeasible_and_zero() {
+fn infeasible_problem_gives_the_relaxed_answer_within_the_bounds() {
     let mut problem = QpProblem::new(2);
-    problem.gradient = VarVector::from_element(1.0);
+    problem.gradient = VarVector::from_element(2.0);
     // x0 ≥ 0.5 and −x0 ≥ 0.5 cannot both hold.
     problem.rows[(0, 0)] = 1.0;
     problem.rows_rhs[0] = 0.5;
@@ -199,20 +199,53 @@ fn infeasible_problem_reports_infeasible_and_zero() {
         let mut x = VarVector::from_element(7.0);
         let outcome = solver.solve(&problem, &mut x);
         assert_eq!(outcome.status, QpStatus::Infeasible);
-        assert_eq!(outcome.path, SolvePath::Failed);
-        assert_eq!(x, VarVector::zeros());
+        assert_eq!(outcome.path, SolvePath::Relaxed);
+        assert!(outcome.has_answer());
+        // The rows give up at least 1 in total, exactly 1 for |x0| ≤ 0.5; there the
+        // task ½x0² + 2x0 plus ½ε(s0² + s1²) falls towards x0 = −2/3, so x0 stops at
+        // the kink −0.5 (below it the penalty ρ grows). The other variables
+        // (½x² + 2x) sit on their lower bound −1 with multiplier 1.
+        assert!((x[0] + 0.5).abs() <= 1e-6, "{x}");
+        for j in 1..N_VARS {
+            assert!((x[j] - problem.lower[j]).abs() <= 1e-6, "{x}");
+        }
+        assert!((outcome.max_violation - 1.0).abs() <= 1e-6, "{outcome:?}");
     }
 }
 
 #[test]
-fn row_beyond_bounds_is_infeasible() {
+fn row_beyond_bounds_is_relaxed_as_far_as_the_bound_allows() {
     let mut problem = QpProblem::new(1);
     problem.rows[(0, 3)] = 1.0;
     problem.rows_rhs[0] = 2.0; // x3 ≥ 2 but ub = 1
     let mut solver = QpSolver::new(1, &SolverSettings::default()).expect("setup");
     let mut x = VarVector::zeros();
-    assert_eq!(solver.solve(&problem, &mut x).status, QpStatus::Infeasible);
-    assert_eq!(x, VarVector::zeros());
+    let outcome = solver.solve(&problem, &mut x);
+    assert_eq!(outcome.status, QpStatus::Infeasible);
+    assert_eq!(outcome.path, SolvePath::Relaxed);
+    // The slack is worth far more than the task: x3 sits on its upper bound.
+    assert!((x[3] - 1.0).abs() <= 1e-7, "{x}");
+    assert!(x[3] <= 1.0);
+    assert!((outcome.max_violation - 1.0).abs() <= 1e-7);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The ℓ1 penalty is exact: on a feasible problem the relaxed optimum is the hard one.
+    #[test]
+    fn relaxed_optimum_equals_the_hard_one_when_feasible(seed in any::<u64>(), n_rows in 1usize..32) {
+        let problem = random_feasible(seed, n_rows);
+        let settings = SolverSettings { tol_feas: 1e-10, tol_gap_abs: 1e-10, tol_gap_rel: 1e-10, max_iter: 200, ..clarabel_only() };
+        let mut solver = QpSolver::new(n_rows, &settings).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let (mut x_hard, mut x_relaxed) = (VarVector::zeros(), VarVector::zeros());
+        prop_assert!(solver.solve(&problem, &mut x_hard).status.has_solution());
+        let relaxed = solver.solve_relaxed_only(&problem, &mut x_relaxed);
+        prop_assert_eq!(relaxed.status, QpStatus::Solved);
+        prop_assert_eq!(relaxed.path, SolvePath::Relaxed);
+        prop_assert!((x_hard - x_relaxed).amax() <= 1e-6, "{}", (x_hard - x_relaxed).amax());
+        prop_assert!(relaxed.max_violation <= 1e-7);
+    }
 }
 
 #[test]
@@ -317,6 +350,14 @@ fn bad_settings_are_refused_at_setup() {
         },
         SolverSettings {
             warm_tol_feasibility: -1e-9,
+            ..SolverSettings::default()
+        },
+        SolverSettings {
+            relaxed_weight_l1: 0.0,
+            ..SolverSettings::default()
+        },
+        SolverSettings {
+            relaxed_weight_quadratic: f64::NAN,
             ..SolverSettings::default()
         },
     ];

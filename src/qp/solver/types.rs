@@ -5,9 +5,22 @@
 
 use thiserror::Error;
 
+/// Which solver answers the hard QP.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SolverBackend {
+    /// The dual active-set solver (Goldfarb–Idnani), warm-started from the previous
+    /// tick's active set; Clarabel only as the last resort on a numerical failure.
+    ActiveSet,
+    /// Clarabel, behind the certified warm start of issue 5 (the path before issue 12).
+    #[default]
+    Clarabel,
+}
+
 /// Solver settings, from the `[solver]` table of the controller config.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
+    /// Backend of the hard QP (`solver.backend`).
+    pub backend: SolverBackend,
     /// Clarabel iteration limit per solve (bounds the solve time; no time limit is
     /// used because Clarabel's counts its setup too).
     pub max_iter: u32,
@@ -27,12 +40,22 @@ pub struct SolverSettings {
     pub warm_max_corrections: u32,
     /// Try the certified warm start before Clarabel.
     pub warm_start_enabled: bool,
+    /// ℓ1 weight ρ of a slack in the relaxed QP (objective units per m/s of
+    /// violation), multiplied by the problem's scale `1 + ‖g‖∞ + max|P|`. The
+    /// relaxed optimum equals the hard one whenever the hard QP is feasible and
+    /// every row multiplier is below ρ (exact penalty).
+    pub relaxed_weight_l1: f64,
+    /// Quadratic weight ε of a slack in the relaxed QP (objective units per
+    /// (m/s)²): keeps its Hessian positive definite; zero at s = 0, so it does
+    /// not spoil the exactness of the ℓ1 term.
+    pub relaxed_weight_quadratic: f64,
 }
 
 impl Default for SolverSettings {
     /// The values of `config/coman.toml` `[solver]`, warm start on.
     fn default() -> Self {
         Self {
+            backend: SolverBackend::Clarabel,
             max_iter: 50,
             tol_feas: 1e-8,
             tol_gap_abs: 1e-8,
@@ -41,6 +64,8 @@ impl Default for SolverSettings {
             warm_tol_feasibility: 1e-9,
             warm_max_corrections: 4,
             warm_start_enabled: true,
+            relaxed_weight_l1: 1e4,
+            relaxed_weight_quadratic: 1.0,
         }
     }
 }
@@ -52,7 +77,8 @@ pub enum QpStatus {
     Solved,
     /// Clarabel reached reduced accuracy and our own residual check accepted it.
     AlmostSolved,
-    /// The constraints cannot all hold (Clarabel's certificate).
+    /// The constraints cannot all hold (a solver's certificate). With path
+    /// [`SolvePath::Relaxed`] the solution of the relaxed QP is returned.
     Infeasible,
     /// Clarabel failed numerically, or its answer failed the residual check.
     NumericalError,
@@ -63,7 +89,8 @@ pub enum QpStatus {
 }
 
 impl QpStatus {
-    /// True when the solution vector is meaningful (Solved or AlmostSolved).
+    /// True when the solution vector is the hard QP's optimum (Solved or
+    /// AlmostSolved). A relaxed answer is Infeasible: see [`QpOutcome::has_answer`].
     pub fn has_solution(self) -> bool {
         matches!(self, Self::Solved | Self::AlmostSolved)
     }
@@ -78,6 +105,9 @@ pub enum SolvePath {
     WarmCorrected,
     /// Clarabel (the warm path was off or refused).
     Clarabel,
+    /// The hard QP was infeasible (status Infeasible); x solves the relaxed QP:
+    /// collision rows softened by penalised slacks, bounds hard.
+    Relaxed,
     /// No solution: invalid input or a failed Clarabel solve.
     Failed,
 }
@@ -93,13 +123,20 @@ pub struct QpOutcome {
     pub iterations: u32,
     /// Warm-path active-set corrections tried (accepted or not).
     pub corrections: u32,
-    /// ‖Px+g−Cᵀλ−μ_lb+μ_ub‖∞ of the returned answer (0 when there is none).
+    /// ‖Px+g−Cᵀλ−μ_lb+μ_ub‖∞ of the returned answer (0 when there is none, and
+    /// for a relaxed answer, which has no hard multipliers).
     pub stationarity_residual: f64,
-    /// Largest violation of a row or bound by the returned answer (0 when none).
+    /// Largest violation of a row or bound of the hard QP by the returned answer
+    /// (0 when none; for a relaxed answer, how far it gives up a row).
     pub max_violation: f64,
 }
 
 impl QpOutcome {
+    /// True when x is to be used: the hard optimum, or the relaxed answer.
+    pub fn has_answer(&self) -> bool {
+        self.status.has_solution() || self.path == SolvePath::Relaxed
+    }
+
     /// An outcome without a solution.
     pub(crate) fn failed(status: QpStatus, iterations: u32, corrections: u32) -> Self {
         Self {
