@@ -531,6 +531,7 @@ impl ControlService {
         t.obstacle_rejects = RejectCounters::from(self.supervisor.obstacle_rejects());
         t.hold_ticks = counters.hold_ticks;
         t.qp_failures = counters.qp_failures;
+        t.relaxed_ticks = counters.relaxed_ticks;
         t.clarabel_ticks = counters.clarabel_ticks;
         t.warm_ticks = counters.warm_ticks;
         t.targets_published = self.targets_port.sequence;

@@ -19,6 +19,8 @@ pub struct ControlCounters {
     /// Ticks whose QP failed (infeasible, numerical error, iteration limit),
     /// whether the relaxed solve then saved them or not.
     pub qp_failures: u64,
+    /// Ticks answered by the relaxed solve (RELAXED): the hard QP was infeasible.
+    pub relaxed_ticks: u64,
     /// Ticks solved on the warm active-set path.
     pub warm_ticks: u64,
     /// Ticks solved by Clarabel.
@@ -33,6 +35,7 @@ impl ControlCounters {
             hold_ticks: 0,
             stale_sensor_ticks: 0,
             qp_failures: 0,
+            relaxed_ticks: 0,
             warm_ticks: 0,
             clarabel_ticks: 0,
             min_distance_m: f64::INFINITY,
@@ -54,6 +57,7 @@ impl ControlCounters {
         match out.report.qp.path {
             SolvePath::Warm | SolvePath::WarmCorrected => inc(&mut self.warm_ticks, true),
             SolvePath::Clarabel => inc(&mut self.clarabel_ticks, true),
+            SolvePath::Relaxed => inc(&mut self.relaxed_ticks, true),
             SolvePath::Failed => {}
         }
         self.min_distance_m = self.min_distance_m.min(out.report.min_distance_m);

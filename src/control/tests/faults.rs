@@ -385,3 +385,48 @@ fn a_non_finite_angle_given_to_the_tick_holds_the_last_target() {
     assert_eq!(rig.out.q_target_rad, last);
     assert!(!has(rig.good(), F::NON_FINITE | F::HOLD));
 }
+
+#[test]
+fn an_infeasible_qp_publishes_the_relaxed_answer_and_never_comes_closer() {
+    // Velocity limits too low for the damper's demand (ξ(d_s − d)/(d_i − d_s) for a
+    // box 5 mm from the swing foot): the hard QP is infeasible.
+    let mut rig = Rig::with(|m| m.velocity_limit_rad_s.fill(0.01));
+    rig.until_swing();
+    // A plate under the swing sole (the bottom of the foot's volume), its top 5 mm below.
+    let p = swing_sole_world(&rig) + Vector3::new(0.0, 0.0, -0.005 - 0.01);
+    rig.obstacles.push(box_at(p, [0.1, 0.1, 0.01]));
+    let f = rig.good();
+    assert!(
+        has(f, F::INSIDE_SECURITY_DISTANCE),
+        "{:?}: min {}",
+        f.names(),
+        rig.out.report.min_distance_m
+    );
+    let mut relaxed = 0;
+    let mut previous = rig.out.report.min_distance_m;
+    for _ in 0..20 {
+        let f = rig.good();
+        if !has(f, F::QP_INFEASIBLE) || rig.gait.swing_leg.is_none() {
+            break;
+        }
+        assert!(has(f, F::QP_RELAXED) && !has(f, F::HOLD), "{:?}", f.names());
+        assert_eq!(rig.out.report.qp.path, crate::qp::SolvePath::Relaxed);
+        assert!(rig.out.qdot_rad_s.amax() <= 0.01 + 1e-9, "bounds stay hard");
+        let d = rig.out.report.min_distance_m;
+        assert!(
+            d >= previous.min(rig.model.damper.d_s_m) - 1e-6,
+            "came closer: {previous} -> {d}"
+        );
+        previous = d;
+        relaxed += 1;
+    }
+    assert!(relaxed > 0, "the QP never became infeasible");
+    assert!(rig.sup.counters().relaxed_ticks >= relaxed);
+    rig.obstacles.clear();
+    let f = rig.good();
+    assert!(
+        !has(f, F::QP_INFEASIBLE | F::QP_RELAXED | F::HOLD),
+        "{:?}",
+        f.names()
+    );
+}
