@@ -86,6 +86,9 @@ pub struct SoakReport {
     pub gait_rejects: RejectCounts,
     pub obstacle_rejects: RejectCounts,
     pub holds: u64,
+    /// Published targets that followed the QP (not holds): the soak drove the
+    /// controller, not only its refusals.
+    pub solved_ticks: u64,
     pub clarabel_ticks: u64,
     pub allocation_counting: bool,
     pub allocations_other_ticks: u64,
@@ -223,6 +226,7 @@ pub fn run_soak(loaded: &LoadedConfig, options: &SoakOptions) -> Result<SoakRepo
         gait_rejects: RejectCounts::default(),
         obstacle_rejects: RejectCounts::default(),
         holds: 0,
+        solved_ticks: 0,
         clarabel_ticks: 0,
         allocation_counting: counting_active(),
         allocations_other_ticks: 0,
@@ -366,7 +370,9 @@ pub fn run_soak(loaded: &LoadedConfig, options: &SoakOptions) -> Result<SoakRepo
                     .max((t[j] - used[j]).abs() / limit);
             }
         }
-        report.holds += u64::from(out.report.faults.contains(FaultFlags::HOLD));
+        let held = out.report.faults.contains(FaultFlags::HOLD);
+        report.holds += u64::from(held);
+        report.solved_ticks += u64::from(!held);
         last_target = Some(t);
         target = t;
     }

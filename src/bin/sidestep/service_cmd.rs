@@ -325,6 +325,12 @@ pub fn soak(a: SoakArgs) -> Result<(), String> {
     if r.panics > 0 || r.non_finite_outputs > 0 {
         return Err("the soak found panics or non-finite outputs".into());
     }
+    if r.solved_ticks < r.ticks / 2 {
+        return Err(format!(
+            "only {} of {} ticks followed the QP: the inputs locked the controller out",
+            r.solved_ticks, r.ticks
+        ));
+    }
     Ok(())
 }
 

@@ -1,16 +1,20 @@
 //! The sequence rule of one input channel: within a publisher epoch the sequence
-//! must strictly increase, and may not leap further than `max_jump` past the last
-//! accepted sample (a poisoned counter). A new epoch (the publisher restarted) is
-//! accepted as it comes. Allocation-free and panic-free.
+//! must strictly increase, and may not leap further than `max_jump` away from the
+//! last accepted sample (a poisoned counter). A new epoch (the publisher restarted)
+//! is accepted as it comes. A leap, ahead or far behind, is refused but remembered:
+//! if the next sample continues from it, the publisher really moved its count (or
+//! the poisoned one was the reference, e.g. the very first sample a subscriber saw),
+//! and the count re-anchors there. Allocation-free and panic-free.
 
 /// Where a sample's sequence stands against the channel's history.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SequenceVerdict {
     /// Acceptable: the first sample, a new epoch, or a step in `1..=max_jump`.
     Ok,
-    /// Within the epoch, not past the last accepted sequence (a repeat or a step back).
+    /// Within the epoch, not past the last accepted sequence, by at most `max_jump`
+    /// (a repeat, a replay, a step back).
     NotIncreasing,
-    /// Within the epoch, more than `max_jump` past the last accepted sequence.
+    /// Within the epoch, more than `max_jump` past or behind the last accepted sequence.
     Leap,
 }
 
@@ -47,11 +51,11 @@ impl SequenceRule {
         if last_epoch != epoch {
             return SequenceVerdict::Ok;
         }
-        if sequence <= last {
-            return SequenceVerdict::NotIncreasing;
-        }
-        if sequence - last <= self.max_jump {
+        if sequence > last && sequence - last <= self.max_jump {
             return SequenceVerdict::Ok;
+        }
+        if sequence <= last && last - sequence <= self.max_jump {
+            return SequenceVerdict::NotIncreasing;
         }
         let confirms = matches!(self.leap, Some((e, l))
             if e == epoch && sequence > l && sequence - l <= self.max_jump);
@@ -155,6 +159,24 @@ mod tests {
         assert_eq!(accept(&mut r, 1, 1_000_000), SequenceVerdict::Leap);
         assert_eq!(accept(&mut r, 1, 1_000_001), SequenceVerdict::Ok);
         assert_eq!(accept(&mut r, 1, 1_000_002), SequenceVerdict::Ok);
+    }
+
+    #[test]
+    fn a_poisoned_first_sample_does_not_lock_the_publisher_out() {
+        let mut r = SequenceRule::new(1000);
+        assert_eq!(
+            accept(&mut r, 7, u64::MAX),
+            SequenceVerdict::Ok,
+            "nothing to judge it by"
+        );
+        assert_eq!(accept(&mut r, 7, 12), SequenceVerdict::Leap);
+        assert_eq!(
+            accept(&mut r, 7, 13),
+            SequenceVerdict::Ok,
+            "the honest count re-anchors"
+        );
+        assert_eq!(accept(&mut r, 7, 14), SequenceVerdict::Ok);
+        assert_eq!(accept(&mut r, 7, 5), SequenceVerdict::NotIncreasing);
     }
 
     #[test]
