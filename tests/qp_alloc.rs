@@ -1,15 +1,19 @@
 //! Heap allocations per `QpSolver::solve`, counted by a global allocator.
 //!
-//! The solver layer itself allocates nothing per solve. Clarabel 0.11.1's
-//! `solve()` allocates in its internal timers; that number is stated here
-//! (`CLARABEL_ALLOCATIONS_PER_SOLVE`) and checked exactly, so a change in either
-//! shows up. The warm path must allocate nothing at all.
+//! The `active_set` backend (the default) allocates nothing at all, on
+//! drifting, degenerate and infeasible (relaxed) problems alike. On the
+//! `clarabel` backend the solver layer allocates nothing either, but Clarabel
+//! 0.11.1's `solve()` allocates in its internal timers; that number is stated
+//! here (`CLARABEL_ALLOCATIONS_PER_SOLVE`) and checked exactly, so a change in
+//! either shows up, and its warm path must allocate nothing.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use sidestep::qp::solver::random::RandomQpSequence;
-use sidestep::qp::{QpProblem, QpSolver, SolvePath, SolverSettings, VarVector};
+use sidestep::qp::solver::random::{
+    degenerate_problem, infeasible_problem, RandomQpSequence, SplitMix64,
+};
+use sidestep::qp::{QpProblem, QpSolver, SolvePath, SolverBackend, SolverSettings, VarVector};
 
 /// Heap allocations Clarabel 0.11.1 makes inside one `solve()` (its timers).
 const CLARABEL_ALLOCATIONS_PER_SOLVE: usize = 1;
@@ -61,20 +65,30 @@ fn counted<R>(f: impl FnOnce() -> R) -> (R, usize, usize) {
     (r, a1 - a0, b1 - b0)
 }
 
-/// Runs 1000 drifting problems with 31 rows; returns (path, allocations, bytes) per solve.
-fn run(warm: bool) -> Vec<(SolvePath, usize, usize)> {
-    let n_rows = 31;
-    let settings = SolverSettings {
+fn settings(backend: SolverBackend, warm: bool) -> SolverSettings {
+    SolverSettings {
+        backend,
         warm_start_enabled: warm,
         ..SolverSettings::default()
-    };
-    let mut solver = QpSolver::new(n_rows, &settings).expect("setup");
+    }
+}
+
+/// Runs 1000 drifting problems with 31 rows (every 10th degenerate, every 10th
+/// infeasible); returns (path, allocations, bytes) per solve.
+fn run(settings: &SolverSettings, mixed: bool) -> Vec<(SolvePath, usize, usize)> {
+    let n_rows = 31;
+    let mut solver = QpSolver::new(n_rows, settings).expect("setup");
     let mut sequence = RandomQpSequence::new(5, n_rows);
+    let mut rng = SplitMix64::new(6);
     let mut problem = QpProblem::new(n_rows);
     let mut x = VarVector::zeros();
     let mut log = Vec::with_capacity(1000);
-    for _ in 0..1000 {
-        sequence.fill(&mut problem);
+    for k in 0..1000 {
+        match k % 10 {
+            3 if mixed => degenerate_problem(&mut rng, &mut problem),
+            7 if mixed => infeasible_problem(&mut rng, &mut problem),
+            _ => sequence.fill(&mut problem),
+        }
         let (outcome, allocations, bytes) = counted(|| solver.solve(&problem, &mut x));
         log.push((outcome.path, allocations, bytes));
         sequence.step();
@@ -83,8 +97,28 @@ fn run(warm: bool) -> Vec<(SolvePath, usize, usize)> {
 }
 
 #[test]
+fn active_set_backend_allocates_nothing_on_any_problem() {
+    for warm in [true, false] {
+        let log = run(&settings(SolverBackend::ActiveSet, warm), true);
+        let relaxed = log.iter().filter(|e| e.0 == SolvePath::Relaxed).count();
+        let clarabel = log.iter().filter(|e| e.0 == SolvePath::Clarabel).count();
+        let allocations: usize = log.iter().map(|e| e.1).sum();
+        println!(
+            "active set (warm start {warm}): {} solves, {relaxed} relaxed, {clarabel} on Clarabel, {allocations} allocations",
+            log.len()
+        );
+        assert!(
+            relaxed >= 90,
+            "the infeasible problems were not relaxed ({relaxed})"
+        );
+        assert_eq!(clarabel, 0);
+        assert_eq!(allocations, 0);
+    }
+}
+
+#[test]
 fn clarabel_path_allocates_only_inside_clarabel() {
-    let log = run(false);
+    let log = run(&settings(SolverBackend::Clarabel, false), false);
     let bytes: Vec<usize> = log.iter().map(|e| e.2).collect();
     println!(
         "Clarabel path: allocations per solve {:?}, bytes per solve min {} max {}",
@@ -101,8 +135,8 @@ fn clarabel_path_allocates_only_inside_clarabel() {
 }
 
 #[test]
-fn warm_path_allocates_nothing() {
-    let log = run(true);
+fn clarabel_backend_warm_path_allocates_nothing() {
+    let log = run(&settings(SolverBackend::Clarabel, true), false);
     let warm = log
         .iter()
         .filter(|e| matches!(e.0, SolvePath::Warm | SolvePath::WarmCorrected))

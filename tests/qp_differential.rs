@@ -1,180 +1,175 @@
-//! Differential test of the certified warm start against Clarabel (issue 5).
+//! Differential test of the `active_set` backend against Clarabel (issue 12),
+//! over random QPs shaped like the controller's; the checks are those of
+//! `common_qp` (violation ≤ 1e-9, objective ≤ Clarabel(1e-10) + 1e-9, within
+//! 1e-6 of Clarabel(1e-12) or provably Clarabel's own error, KKT, and the
+//! relaxed answer against Clarabel's relaxed solve where the QP is infeasible).
 //!
-//! Over 100,000 random QPs shaped like the controller's (P = AᵀA + εI with A
-//! 24 × 12, 7–31 velocity-damper rows, 500 drifting sequences of 200 problems
-//! with jumps), wherever the warm path accepts, its answer must
-//! - violate no constraint by more than 1e-9,
-//! - meet the KKT conditions within the configured tolerances,
-//! - have an objective no higher than Clarabel's by more than 1e-9,
-//! - lie within 1e-5 of Clarabel's answer.
+//! Families, by sequence index s mod 20:
+//! - 0..=13: drifting sequences (`RandomQpSequence`, 7–31 rows, 2 % jumps), so
+//!   the warm start sees tick-to-tick drift, jumps and fresh problems;
+//! - 14..=15: the same with 30 % jumps;
+//! - 16..=17: degenerate vertices: 13–24 rows tight at the optimum (more than
+//!   the 12 variables), a third of them weakly active;
+//! - 18..=19: infeasible QPs (contradicting rows, a damper inside d_s beyond
+//!   the velocity bounds, a row beyond the box), answered by the relaxed solve.
 //!
-//! Two Clarabel references solve every problem: one at the 1e-9 tolerances of
-//! issue 5 and one at 1e-12. The objective is checked against both. The
-//! distance is checked against the 1e-12 one: at 1e-9 Clarabel's own answer can
-//! be more than 1e-5 from the optimum when a constraint is weakly active (seen:
-//! a bound with multiplier 4e-5 and complementarity 4.5e-10 left 1.1e-5 of slack,
-//! while the certified warm answer sits on the bound with a lower objective).
-//! The distance to the 1e-9 answer is printed, not asserted.
-//! The warm path must also carry most solves, so the test cannot pass by
-//! never accepting.
+//! Every 25th feasible problem is also solved relaxed: the exact penalty must
+//! return the hard optimum (within 1e-6).
+//!
+//! Count: `cargo test` runs 20,000 problems (about 12 s in the test profile on
+//! 2 cores: each problem is solved three times, twice by Clarabel). The issue's
+//! 10⁶ runs in the release profile:
+//!
+//!     SIDESTEP_QP_DIFFERENTIAL_COUNT=1000000 cargo test --release --test qp_differential -- --nocapture
+//!
+//! (figures in the report of issue 12 and the README's Performance section).
+
+mod common_qp;
 
 use std::time::Instant;
 
-use sidestep::qp::solver::random::RandomQpSequence;
-use sidestep::qp::solver::{kkt_residuals, max_violation, VarMatrix};
-use sidestep::qp::{QpProblem, QpSolver, QpStatus, SolvePath, SolverSettings, VarVector};
+use common_qp::{check, Bench, Tally};
+use sidestep::qp::solver::random::{
+    degenerate_problem, infeasible_problem, RandomQpSequence, SplitMix64,
+};
+use sidestep::qp::{QpProblem, SolvePath, SolverSettings, VarVector};
 
-const SEQUENCES: usize = 500;
-const STEPS_PER_SEQUENCE: usize = 200;
+/// Problems per sequence.
+const STEPS: usize = 100;
 
-fn objective(p_sym: &VarMatrix, problem: &QpProblem, x: &VarVector) -> f64 {
-    0.5 * x.dot(&(p_sym * x)) + problem.gradient.dot(x)
+fn count() -> usize {
+    std::env::var("SIDESTEP_QP_DIFFERENTIAL_COUNT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000)
 }
 
-fn reference_settings(tolerance: f64) -> SolverSettings {
-    SolverSettings {
-        max_iter: 200,
-        tol_feas: tolerance,
-        tol_gap_abs: tolerance,
-        tol_gap_rel: tolerance,
-        warm_start_enabled: false,
-        ..SolverSettings::default()
-    }
-}
-
-#[derive(Default, Debug)]
-struct Tally {
-    solves: usize,
-    warm: usize,
-    warm_corrected: usize,
-    clarabel: usize,
-    failed: usize,
-    worst_violation: f64,
-    worst_stationarity: f64,
-    worst_complementarity: f64,
-    worst_objective_excess_1e9: f64,
-    worst_objective_excess_1e12: f64,
-    worst_distance_1e12: f64,
-    worst_distance_1e9: f64,
-    beyond_1e5_of_the_1e9_answer: usize,
-}
-
-#[test]
-fn warm_path_agrees_with_clarabel_on_100k_qps() {
-    let started = Instant::now();
+/// Runs sequences `first..end` (every `stride`-th), returning the tally or the first failure.
+fn run(first: usize, stride: usize, end: usize) -> Result<([Tally; 4], u64), String> {
     let settings = SolverSettings::default();
-    let mut tally = Tally::default();
-    let (mut x_warm, mut x_loose, mut x_tight) =
-        (VarVector::zeros(), VarVector::zeros(), VarVector::zeros());
-    let mut p_sym = VarMatrix::zeros();
-    for s in 0..SEQUENCES {
-        let n_rows = 7 + s % 25;
-        let mut warm = QpSolver::new(n_rows, &settings).expect("setup");
-        let mut loose = QpSolver::new(n_rows, &reference_settings(1e-9)).expect("setup");
-        let mut tight = QpSolver::new(n_rows, &reference_settings(1e-12)).expect("setup");
-        let mut sequence = RandomQpSequence::new(0x5eed_0000 + s as u64, n_rows);
+    let mut tallies: [Tally; 4] = Default::default();
+    let mut exactness_checked = 0u64;
+    let mut s = first;
+    while s < end {
+        let family = s % 20;
+        let n_rows = match family {
+            16..=17 => 16 + s % 16,
+            _ => 7 + s % 25,
+        };
+        let mut bench = Bench::new(n_rows, &settings);
         let mut problem = QpProblem::new(n_rows);
-        for step in 0..STEPS_PER_SEQUENCE {
-            sequence.fill(&mut problem);
-            sequence.step();
-            let outcome = warm.solve(&problem, &mut x_warm);
-            tally.solves += 1;
-            match outcome.path {
-                SolvePath::Warm => tally.warm += 1,
-                SolvePath::WarmCorrected => tally.warm_corrected += 1,
-                SolvePath::Clarabel => {
-                    tally.clarabel += 1;
-                    continue;
-                }
-                SolvePath::Relaxed | SolvePath::Failed => {
-                    tally.failed += 1;
-                    continue;
+        let mut rng = SplitMix64::new(0x1234_5678 ^ (s as u64).wrapping_mul(0x9E37_79B9));
+        let mut sequence = RandomQpSequence::new(0xd1ff_0000 + s as u64, n_rows);
+        if (14..=15).contains(&family) {
+            sequence.jump_probability = 0.3;
+        }
+        let mut x_relaxed = VarVector::zeros();
+        for step in 0..STEPS {
+            match family {
+                16..=17 => degenerate_problem(&mut rng, &mut problem),
+                18..=19 => infeasible_problem(&mut rng, &mut problem),
+                _ => {
+                    sequence.fill(&mut problem);
+                    sequence.step();
                 }
             }
-            let at = format!(
-                "sequence {s} step {step} rows {n_rows} ({:?})",
-                outcome.path
-            );
-            assert_eq!(outcome.status, QpStatus::Solved, "{at}");
-            let loose_outcome = loose.solve(&problem, &mut x_loose);
-            let tight_outcome = tight.solve(&problem, &mut x_tight);
-            assert_eq!(
-                loose_outcome.status,
-                QpStatus::Solved,
-                "{at}: Clarabel (1e-9) did not solve"
-            );
-            assert_eq!(
-                tight_outcome.status,
-                QpStatus::Solved,
-                "{at}: Clarabel (1e-12) did not solve"
-            );
-
-            problem.symmetric_hessian_to(&mut p_sym);
-            let r = kkt_residuals(
-                &problem,
-                &p_sym,
-                &x_warm,
-                warm.row_multipliers(),
-                warm.lower_multipliers(),
-                warm.upper_multipliers(),
-            );
-            let violation = max_violation(&problem, &x_warm);
-            assert!(violation <= 1e-9, "{at}: violation {violation:e}");
-            assert!(
-                violation <= settings.warm_tol_feasibility,
-                "{at}: violation {violation:e}"
-            );
-            assert!(
-                r.stationarity <= settings.warm_tol_stationarity,
-                "{at}: stationarity {:e}",
-                r.stationarity
-            );
-            assert!(
-                r.min_multiplier >= 0.0,
-                "{at}: multiplier {:e}",
-                r.min_multiplier
-            );
-            assert!(
-                r.complementarity <= settings.warm_tol_stationarity,
-                "{at}: complementarity {:e}",
-                r.complementarity
-            );
-
-            let f_warm = objective(&p_sym, &problem, &x_warm);
-            let excess_loose = f_warm - objective(&p_sym, &problem, &x_loose);
-            let excess_tight = f_warm - objective(&p_sym, &problem, &x_tight);
-            assert!(
-                excess_loose <= 1e-9,
-                "{at}: objective above Clarabel's (1e-9) by {excess_loose:e}"
-            );
-            assert!(
-                excess_tight <= 1e-9,
-                "{at}: objective above Clarabel's (1e-12) by {excess_tight:e}"
-            );
-            let distance_tight = (x_warm - x_tight).amax();
-            assert!(
-                distance_tight <= 1e-5,
-                "{at}: {distance_tight:e} from Clarabel's (1e-12) answer"
-            );
-            let distance_loose = (x_warm - x_loose).amax();
-
-            tally.worst_violation = tally.worst_violation.max(violation);
-            tally.worst_stationarity = tally.worst_stationarity.max(r.stationarity);
-            tally.worst_complementarity = tally.worst_complementarity.max(r.complementarity);
-            tally.worst_objective_excess_1e9 = tally.worst_objective_excess_1e9.max(excess_loose);
-            tally.worst_objective_excess_1e12 = tally.worst_objective_excess_1e12.max(excess_tight);
-            tally.worst_distance_1e12 = tally.worst_distance_1e12.max(distance_tight);
-            tally.worst_distance_1e9 = tally.worst_distance_1e9.max(distance_loose);
-            tally.beyond_1e5_of_the_1e9_answer += usize::from(distance_loose > 1e-5);
+            let at = |e: String| {
+                format!("sequence {s} (family {family}) step {step} rows {n_rows}: {e}")
+            };
+            let tally = &mut tallies[family_group(family)];
+            let outcome = check(&mut bench, &problem, tally).map_err(at)?;
+            if outcome.status.has_solution() && step % 25 == 0 {
+                let x_hard = *bench.last_x();
+                let relaxed = bench
+                    .under_test
+                    .solve_relaxed_only(&problem, &mut x_relaxed);
+                if relaxed.path != SolvePath::Relaxed || (x_relaxed - x_hard).amax() > 1e-6 {
+                    return Err(at(format!(
+                        "relaxed optimum {:.3e} from the hard one ({relaxed:?})",
+                        (x_relaxed - x_hard).amax()
+                    )));
+                }
+                exactness_checked += 1;
+            }
         }
+        s += stride;
+    }
+    Ok((tallies, exactness_checked))
+}
+
+/// Index of a family's tally: drifting, jumpy, degenerate, infeasible.
+fn family_group(family: usize) -> usize {
+    match family {
+        0..=13 => 0,
+        14..=15 => 1,
+        16..=17 => 2,
+        _ => 3,
+    }
+}
+
+const FAMILY_NAMES: [&str; 4] = ["drifting", "30 % jumps", "degenerate", "infeasible"];
+
+#[test]
+fn active_set_agrees_with_clarabel_on_random_controller_qps() {
+    let started = Instant::now();
+    let sequences = count().div_ceil(STEPS).max(20);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 8);
+    let results: Vec<Result<([Tally; 4], u64), String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| scope.spawn(move || run(t, threads, sequences)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err("a worker panicked".into())))
+            .collect()
+    });
+    let mut tally = Tally::default();
+    let mut families: [Tally; 4] = Default::default();
+    let mut exactness = 0;
+    for r in results {
+        let (t, e) = r.unwrap_or_else(|e| panic!("{e}"));
+        for (all, one) in families.iter_mut().zip(&t) {
+            all.merge(one);
+            tally.merge(one);
+        }
+        exactness += e;
+    }
+    for (name, t) in FAMILY_NAMES.iter().zip(&families) {
+        println!(
+            "{name}: {} solves, steps p50 {} p99 {} max {}",
+            t.solves,
+            t.iteration_quantile(0.5),
+            t.iteration_quantile(0.99),
+            t.max_iterations()
+        );
     }
     println!(
-        "{tally:#?}\nelapsed {:.1} s",
+        "{}\nrelaxed = hard on {exactness} feasible problems\nelapsed {:.1} s on {threads} threads",
+        tally.summary(),
         started.elapsed().as_secs_f64()
     );
-    assert!(tally.solves >= 100_000);
-    assert!(
-        tally.warm + tally.warm_corrected > tally.solves / 2,
-        "the warm path should carry most drifting solves: {tally:?}"
+    assert!(tally.solves as usize >= sequences * STEPS);
+    assert_eq!(
+        tally.hard_fallbacks, 0,
+        "the active set fell back to Clarabel"
     );
+    assert_eq!(
+        tally.relaxed_fallbacks, 0,
+        "the relaxed active set fell back to Clarabel"
+    );
+    // Every family was exercised.
+    assert!(
+        tally.relaxed as usize >= sequences * STEPS / 20,
+        "{}",
+        tally.summary()
+    );
+    assert!(
+        tally.degenerate_vertices as usize >= sequences * STEPS / 20,
+        "{}",
+        tally.summary()
+    );
+    assert!(tally.warm > tally.solves / 4, "{}", tally.summary());
+    assert!(exactness > 0);
 }

@@ -1,17 +1,22 @@
-//! Issue 5 on the real problems: every tick of the four scenarios, replayed.
-//! 1. Differential: wherever the warm path accepts, its answer is feasible to 1e-9,
-//!    meets its KKT certificate, is no worse than Clarabel at tight tolerance and
-//!    within 1e-5 of it.
-//! 2. Allocation: with a counting allocator, the only ticks that allocate are the
-//!    ones that reach Clarabel.
+//! Issues 5 and 12 on the real problems: every tick of the four scenarios, replayed.
+//! 1. Differential: at every tick's QP (assembled at the recorded closed-loop
+//!    state), the `active_set` backend passes the checks of `common_qp` against
+//!    Clarabel at 1e-10 and 1e-12 (violation ≤ 1e-9, objective ≤ Clarabel + 1e-9,
+//!    within 1e-6 or Clarabel's own bound, KKT), without a fallback.
+//! 2. Allocation: with a counting allocator and the default backend, no tick
+//!    allocates; on the `clarabel` backend only the ticks that reach Clarabel do.
+
+mod common_qp;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use common_qp::{check, Bench, Tally};
+
 use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::{assemble, tick, ControllerModel, ObstacleSet, TickOutput, TickWorkspace};
 use sidestep::gait::{load_scenario_named, scenarios_dir};
-use sidestep::qp::{kkt_residuals, QpProblem, QpSolver, SolvePath, VarMatrix, VarVector};
+use sidestep::qp::{SolvePath, SolverBackend};
 use sidestep::scenario::{obstacle_set_from, run_scenario, RecordedInputs, RunOptions};
 
 thread_local! {
@@ -71,136 +76,72 @@ fn replay(name: &str) -> Replay {
     }
 }
 
-fn objective(p: &QpProblem, p_sym: &VarMatrix, x: &VarVector) -> f64 {
-    0.5 * (x.transpose() * p_sym * x)[0] + p.gradient.dot(x)
-}
-
 #[test]
-fn warm_answers_on_every_scenario_tick_are_certified_optima() {
-    let (mut accepted, mut total, mut worst_dist, mut worst_viol) =
-        (0usize, 0usize, 0.0f64, 0.0f64);
-    let mut explained = 0usize;
+fn active_set_answers_on_every_scenario_tick_match_clarabel() {
+    let mut all = Tally::default();
     for name in SCENARIOS {
         let r = replay(name);
         let n_rows = r.model.n_rows();
         let mut ws = TickWorkspace::new(&r.model).unwrap();
         let mut out = TickOutput::new(n_rows);
-        let mut warm = QpSolver::new(n_rows, &r.model.solver).unwrap();
-        let mut tight_settings = r.model.solver.clone();
-        tight_settings.tol_feas = 1e-12;
-        tight_settings.tol_gap_abs = 1e-12;
-        tight_settings.tol_gap_rel = 1e-12;
-        tight_settings.max_iter = 200;
-        tight_settings.warm_start_enabled = false;
-        let mut tight = QpSolver::new(n_rows, &tight_settings).unwrap();
-        let (mut xw, mut xt, mut p_sym) =
-            (VarVector::zeros(), VarVector::zeros(), VarMatrix::zeros());
+        let mut bench = Bench::new(n_rows, &r.model.solver);
+        let mut tally = Tally::default();
         for (k, rec) in r.inputs.iter().enumerate() {
             let i = rec.tick_inputs(&r.obstacles);
-            // Assemble only: the problem of this tick, at the recorded closed-loop state.
             if assemble(&r.model, &mut ws, &i, &mut out).is_none() {
                 continue;
             }
-            let problem = ws.problem();
-            total += 1;
-            let ow = warm.solve(problem, &mut xw);
-            let ot = tight.solve(problem, &mut xt);
-            assert!(
-                ot.status.has_solution(),
-                "{name} tick {k}: Clarabel {:?}",
-                ot.status
-            );
-            if !matches!(ow.path, SolvePath::Warm | SolvePath::WarmCorrected) {
-                continue;
+            if let Err(e) = check(&mut bench, ws.problem(), &mut tally) {
+                panic!("{name} tick {k}: {e}");
             }
-            accepted += 1;
-            problem.symmetric_hessian_to(&mut p_sym);
-            let kkt = kkt_residuals(
-                problem,
-                &p_sym,
-                &xw,
-                warm.row_multipliers(),
-                warm.lower_multipliers(),
-                warm.upper_multipliers(),
-            );
-            assert!(
-                kkt.max_violation <= 1e-9,
-                "{name} tick {k}: violation {}",
-                kkt.max_violation
-            );
-            assert!(
-                kkt.stationarity <= r.model.solver.warm_tol_stationarity,
-                "{name} tick {k}: {kkt:?}"
-            );
-            assert!(
-                kkt.min_multiplier >= -r.model.solver.warm_tol_stationarity,
-                "{name} tick {k}: {kkt:?}"
-            );
-            let (fw, ft) = (
-                objective(problem, &p_sym, &xw),
-                objective(problem, &p_sym, &xt),
-            );
-            assert!(
-                fw <= ft + 1e-9,
-                "{name} tick {k}: warm objective {fw} above Clarabel's {ft}"
-            );
-            // Within 1e-5 of Clarabel — or, where Clarabel (an interior point, accurate
-            // only to its tolerance) sits further away, the whole gap is Clarabel's own
-            // suboptimality: for a μ-strongly convex objective
-            // ‖x_clarabel − x*‖² ≤ 2 (f_clarabel − f*) / μ, with x* = x_warm certified.
-            let d = (xw - xt).amax();
-            if d > 1e-5 {
-                let mu = p_sym.symmetric_eigenvalues().min();
-                let bound = (2.0 * (ft - fw).max(0.0) / mu).sqrt();
-                assert!(
-                    mu > 0.0 && d <= bound * (1.0 + 1e-6) + 1e-12,
-                    "{name} tick {k}: warm and Clarabel differ by {d:.3e}, more than Clarabel's suboptimality explains ({bound:.3e})"
-                );
-                explained += 1;
-            }
-            worst_dist = worst_dist.max(d);
-            worst_viol = worst_viol.max(kkt.max_violation);
         }
+        println!("{name}: {}", tally.summary());
+        assert_eq!(tally.hard_fallbacks + tally.relaxed_fallbacks, 0, "{name}");
+        all.merge(&tally);
     }
-    println!(
-        "{accepted} of {total} scenario QPs accepted on the warm path; worst |x_warm − x_clarabel| {worst_dist:.2e} \
-         ({explained} beyond 1e-5, each within Clarabel's own suboptimality bound), worst violation {worst_viol:.2e}"
-    );
-    assert!(total > 6900, "{total} QPs");
+    println!("all four: {}", all.summary());
+    assert!(all.solves > 6900, "{} QPs", all.solves);
     assert!(
-        accepted as f64 > 0.99 * total as f64,
-        "only {accepted} of {total} on the warm path"
+        all.warm as f64 > 0.9 * all.solves as f64,
+        "{}",
+        all.summary()
     );
 }
 
 #[test]
-fn over_the_four_scenarios_only_clarabel_ticks_allocate() {
-    for name in SCENARIOS {
-        let r = replay(name);
-        let mut ws = TickWorkspace::new(&r.model).unwrap();
-        let mut out = TickOutput::new(r.model.n_rows());
-        let (mut clarabel, mut clarabel_allocs, mut other_allocs) = (0u64, 0u64, 0u64);
-        for rec in &r.inputs {
-            let i = rec.tick_inputs(&r.obstacles);
-            let before = allocations();
-            tick(&r.model, &mut ws, &i, &mut out);
-            let a = allocations() - before;
-            if out.report.qp.path == SolvePath::Clarabel || out.report.qp.iterations > 0 {
-                clarabel += 1;
-                clarabel_allocs += a;
-            } else {
-                other_allocs += a;
+fn over_the_four_scenarios_no_tick_allocates_on_the_default_backend() {
+    for backend in [SolverBackend::ActiveSet, SolverBackend::Clarabel] {
+        for name in SCENARIOS {
+            let mut r = replay(name);
+            r.model.solver.backend = backend;
+            let mut ws = TickWorkspace::new(&r.model).unwrap();
+            let mut out = TickOutput::new(r.model.n_rows());
+            let (mut clarabel, mut clarabel_allocs, mut other_allocs) = (0u64, 0u64, 0u64);
+            for rec in &r.inputs {
+                let i = rec.tick_inputs(&r.obstacles);
+                let before = allocations();
+                tick(&r.model, &mut ws, &i, &mut out);
+                let a = allocations() - before;
+                if out.report.qp.path == SolvePath::Clarabel || out.report.qp.iterations > 0 {
+                    clarabel += 1;
+                    clarabel_allocs += a;
+                } else {
+                    other_allocs += a;
+                }
+            }
+            println!(
+                "{backend:?} {name}: {} ticks, {clarabel} reached Clarabel ({:.2} %) with {clarabel_allocs} allocations, {other_allocs} on the others",
+                r.inputs.len(),
+                100.0 * clarabel as f64 / r.inputs.len() as f64
+            );
+            assert_eq!(
+                other_allocs, 0,
+                "{name}: ticks that never reached Clarabel allocated"
+            );
+            assert!(clarabel_allocs <= clarabel, "{name}");
+            if backend == SolverBackend::ActiveSet {
+                assert_eq!(clarabel + clarabel_allocs, 0, "{name}");
             }
         }
-        println!(
-            "{name}: {} ticks, {clarabel} reached Clarabel ({:.2} %) with {clarabel_allocs} allocations, {other_allocs} on the others",
-            r.inputs.len(),
-            100.0 * clarabel as f64 / r.inputs.len() as f64
-        );
-        assert_eq!(
-            other_allocs, 0,
-            "{name}: ticks that never reached Clarabel allocated"
-        );
-        assert!(clarabel_allocs <= clarabel, "{name}");
     }
 }

@@ -14,7 +14,7 @@ use sidestep::control::{
 };
 use sidestep::model::{forward_kinematics, JointVector, KinematicsWorkspace};
 use sidestep::qp::tasks::Twist;
-use sidestep::qp::{QpSolver, QpStatus, SolvePath, SolverSettings, VarVector};
+use sidestep::qp::{QpSolver, QpStatus, SolvePath, SolverBackend, SolverSettings, VarVector};
 
 /// Joint velocity limit of the constructed case (rad/s): far below what the damper
 /// asks for at a few mm inside d_s.
@@ -118,6 +118,7 @@ fn infeasible_tick_publishes_the_relaxed_answer_and_no_pair_sinks_below_d_s() {
     let mut out = TickOutput::new(model.n_rows());
     assert!(assemble(&model, &mut ws, &inputs, &mut out).is_some());
     let clarabel_settings = SolverSettings {
+        backend: SolverBackend::Clarabel,
         warm_start_enabled: false,
         ..SolverSettings::default()
     };

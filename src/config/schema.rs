@@ -136,6 +136,19 @@ pub struct SolverSection {
     pub warm_tol_stationarity: f64,
     pub warm_tol_feasibility: f64,
     pub warm_max_corrections: u32,
+    /// Backend of the hard QP: `"active_set"` (default: the dual active-set
+    /// solver, Clarabel only as its counted last resort) or `"clarabel"` (the
+    /// certified warm start, else Clarabel).
+    #[serde(default = "default_backend")]
+    pub backend: String,
+    /// Active-set backend: most steps per solve before falling back to Clarabel
+    /// (default 200).
+    #[serde(default = "default_active_set_max_iter")]
+    pub active_set_max_iter: u32,
+    /// Active-set backend: largest accepted violation of a row or bound
+    /// (row units, rad/s for bounds; default 1e-10).
+    #[serde(default = "default_active_set_tol_feasibility")]
+    pub active_set_tol_feasibility: f64,
     /// ℓ1 weight of a slack in the relaxed QP, relative to the problem's scale
     /// (default 1e4: far above every task, so a row is given up only as far as the
     /// joint bounds force it).
@@ -144,6 +157,21 @@ pub struct SolverSection {
     /// Quadratic weight of a slack in the relaxed QP (default 1).
     #[serde(default = "default_relaxed_weight_quadratic")]
     pub relaxed_weight_quadratic: f64,
+}
+
+/// The `[solver] backend` names.
+pub const SOLVER_BACKENDS: [&str; 2] = ["active_set", "clarabel"];
+
+fn default_backend() -> String {
+    SOLVER_BACKENDS[0].to_string()
+}
+
+fn default_active_set_max_iter() -> u32 {
+    200
+}
+
+fn default_active_set_tol_feasibility() -> f64 {
+    1e-10
 }
 
 fn default_relaxed_weight_l1() -> f64 {
@@ -224,6 +252,9 @@ pub(crate) const KNOWN_KEYS: &[(&str, &[&str])] = &[
             "warm_tol_stationarity",
             "warm_tol_feasibility",
             "warm_max_corrections",
+            "backend",
+            "active_set_max_iter",
+            "active_set_tol_feasibility",
             "relaxed_weight_l1",
             "relaxed_weight_quadratic",
         ],

@@ -249,12 +249,29 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
     if s.max_iter == 0 {
         p.push("solver.max_iter", "must be at least 1");
     }
+    if !super::schema::SOLVER_BACKENDS.contains(&s.backend.as_str()) {
+        p.push(
+            "solver.backend",
+            format!(
+                "`{}` is not a backend: use one of {:?}",
+                s.backend,
+                super::schema::SOLVER_BACKENDS
+            ),
+        );
+    }
+    if s.active_set_max_iter == 0 {
+        p.push("solver.active_set_max_iter", "must be at least 1");
+    }
     for (key, v) in [
         ("solver.tol_feas", s.tol_feas),
         ("solver.tol_gap_abs", s.tol_gap_abs),
         ("solver.tol_gap_rel", s.tol_gap_rel),
         ("solver.warm_tol_stationarity", s.warm_tol_stationarity),
         ("solver.warm_tol_feasibility", s.warm_tol_feasibility),
+        (
+            "solver.active_set_tol_feasibility",
+            s.active_set_tol_feasibility,
+        ),
         ("solver.relaxed_weight_l1", s.relaxed_weight_l1),
         (
             "solver.relaxed_weight_quadratic",

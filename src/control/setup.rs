@@ -9,7 +9,7 @@ use crate::config::LoadedConfig;
 use crate::model::{JointVector, LinkId, RobotModel, LEG_JOINTS};
 use crate::qp::bounds::JointLimitDamper;
 use crate::qp::tasks::ObjectiveWeights;
-use crate::qp::SolverSettings;
+use crate::qp::{SolverBackend, SolverSettings};
 
 /// Segment parts of a leg, in index order.
 pub const PARTS: [&str; 4] = crate::config::SEGMENT_PARTS;
@@ -186,9 +186,15 @@ impl ControllerModel {
                 warm_tol_feasibility: c.solver.warm_tol_feasibility,
                 warm_max_corrections: c.solver.warm_max_corrections,
                 warm_start_enabled: true,
+                backend: if c.solver.backend == "clarabel" {
+                    SolverBackend::Clarabel
+                } else {
+                    SolverBackend::ActiveSet
+                },
+                active_set_max_iter: c.solver.active_set_max_iter,
+                active_set_tol_feasibility: c.solver.active_set_tol_feasibility,
                 relaxed_weight_l1: c.solver.relaxed_weight_l1,
                 relaxed_weight_quadratic: c.solver.relaxed_weight_quadratic,
-                ..SolverSettings::default()
             },
             stance_rad,
             joint_range_margin_rad: c.service.joint_range_margin_rad,

@@ -7,6 +7,7 @@ pub mod solver;
 pub mod tasks;
 
 pub use solver::{
-    kkt_residuals, BoundState, KktResiduals, QpOutcome, QpProblem, QpSetupError, QpSolver,
-    QpStatus, SolvePath, SolverSettings, VarMatrix, VarVector, N_VARS,
+    kkt_residuals, BoundState, FallbackCounts, KktResiduals, QpOutcome, QpProblem, QpSetupError,
+    QpSolver, QpStatus, RelaxedWeights, SolvePath, SolverBackend, SolverSettings, VarMatrix,
+    VarVector, N_VARS,
 };

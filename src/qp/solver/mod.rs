@@ -16,7 +16,9 @@
 )]
 
 mod active_set;
+mod active_set_backend;
 mod clarabel;
+mod dual;
 mod equality;
 pub mod kkt;
 mod problem;
@@ -35,7 +37,9 @@ pub use relaxed::RelaxedWeights;
 pub use types::{QpOutcome, QpSetupError, QpStatus, SolvePath, SolverBackend, SolverSettings};
 
 use active_set::SolutionState;
+use active_set_backend::ActiveSetBackend;
 use clarabel::ClarabelBackend;
+use dual::{DualSettings, DualStatus};
 use relaxed_clarabel::ClarabelRelaxed;
 use warm::{WarmResult, WarmStart};
 
@@ -57,6 +61,9 @@ pub const ALMOST_SOLVED_MAX_STATIONARITY_REL: f64 = 1e-6;
 pub struct QpSolver {
     clarabel: ClarabelBackend,
     relaxed_clarabel: ClarabelRelaxed,
+    active_set: ActiveSetBackend,
+    candidate: SolutionState,
+    fallbacks: FallbackCounts,
     settings: SolverSettings,
     n_rows: usize,
     p_sym: VarMatrix,
@@ -96,9 +103,27 @@ impl QpSolver {
                 });
             }
         }
+        if settings.active_set_max_iter == 0 {
+            return Err(QpSetupError::InvalidSetting {
+                key: "active_set_max_iter",
+                value: 0.0,
+                reason: "must be ≥ 1",
+            });
+        }
+        let tol = settings.active_set_tol_feasibility;
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(QpSetupError::InvalidSetting {
+                key: "active_set_tol_feasibility",
+                value: tol,
+                reason: "must be finite and > 0",
+            });
+        }
         Ok(Self {
             clarabel: ClarabelBackend::new(n_rows, settings)?,
             relaxed_clarabel: ClarabelRelaxed::new(n_rows, settings)?,
+            active_set: ActiveSetBackend::new(n_rows),
+            candidate: SolutionState::new(n_rows),
+            fallbacks: FallbackCounts::default(),
             settings: settings.clone(),
             n_rows,
             p_sym: VarMatrix::identity(),
@@ -169,27 +194,134 @@ impl QpSolver {
         self.relaxed_to(problem, x)
     }
 
-    /// The relaxed solve on validated data.
+    /// The relaxed solve on validated data: the dual active-set solver on the
+    /// `active_set` backend (Clarabel's relaxed instance as its counted last
+    /// resort), Clarabel's relaxed instance on the `clarabel` backend.
     fn relaxed_to(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
+        problem.symmetric_hessian_to(&mut self.p_sym);
         let weights = RelaxedWeights::of(problem, &self.settings);
+        let mut steps = 0;
+        if self.settings.backend == SolverBackend::ActiveSet {
+            let dual_settings = self.dual_settings();
+            let start = self.settings.warm_start_enabled.then_some(&self.accepted);
+            let (result, stationarity) = self.active_set.solve_relaxed(
+                problem,
+                &self.p_sym,
+                &weights,
+                start,
+                &dual_settings,
+                x,
+            );
+            steps = result.iterations;
+            // The relaxed gradient carries ρ, so the residual is relative to it.
+            let limit =
+                self.settings.warm_tol_stationarity * (1.0 + weights.l1 + problem.gradient.amax());
+            if result.status == DualStatus::Optimal && stationarity <= limit {
+                return QpOutcome {
+                    status: QpStatus::Solved,
+                    path: SolvePath::Relaxed,
+                    iterations: 0,
+                    corrections: steps,
+                    stationarity_residual: 0.0,
+                    max_violation: kkt::max_violation(problem, x),
+                };
+            }
+            self.fallbacks.relaxed += 1;
+        }
         match self.relaxed_clarabel.solve(problem, &weights, x) {
             Ok(iterations) => QpOutcome {
                 status: QpStatus::Solved,
                 path: SolvePath::Relaxed,
                 iterations,
-                corrections: 0,
+                corrections: steps,
                 stationarity_residual: 0.0,
                 max_violation: kkt::max_violation(problem, x),
             },
             Err(iterations) => {
                 x.fill(0.0);
-                QpOutcome::failed(QpStatus::NumericalError, iterations, 0)
+                QpOutcome::failed(QpStatus::NumericalError, iterations, steps)
             }
         }
     }
 
-    /// Solves the hard QP (P already mirrored into `p_sym`).
+    /// Solves the hard QP (P already mirrored into `p_sym`) on the configured backend.
     fn solve_hard(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
+        match self.settings.backend {
+            SolverBackend::ActiveSet => self.solve_active_set(problem, x),
+            SolverBackend::Clarabel => self.solve_warm_then_clarabel(problem, x),
+        }
+    }
+
+    fn dual_settings(&self) -> DualSettings {
+        DualSettings {
+            tol: self.settings.active_set_tol_feasibility,
+            max_iter: self.settings.active_set_max_iter,
+        }
+    }
+
+    /// The `active_set` backend: the dual active-set solver from the last
+    /// accepted active set, its answer certified by the KKT residuals; an
+    /// infeasibility certificate is returned as Infeasible; anything else (an
+    /// iteration cap, a failed factorisation, a failed certificate) falls back
+    /// to Clarabel, counted.
+    fn solve_active_set(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
+        let dual_settings = self.dual_settings();
+        let warm = self.settings.warm_start_enabled;
+        let start = warm.then_some(&self.accepted);
+        let result = self.active_set.solve_hard(
+            problem,
+            &self.p_sym,
+            start,
+            &dual_settings,
+            x,
+            &mut self.candidate,
+        );
+        let steps = result.iterations;
+        match result.status {
+            DualStatus::Optimal => {
+                let c = &self.candidate;
+                let residuals = kkt_residuals(
+                    problem,
+                    &self.p_sym,
+                    x,
+                    &c.row_multipliers,
+                    &c.lower,
+                    &c.upper,
+                );
+                let stationarity_limit =
+                    self.settings.warm_tol_stationarity * (1.0 + problem.gradient.amax());
+                if residuals.max_violation <= self.settings.warm_tol_feasibility
+                    && residuals.stationarity <= stationarity_limit
+                    && x.iter().all(|v| v.is_finite())
+                {
+                    std::mem::swap(&mut self.accepted, &mut self.candidate);
+                    return QpOutcome {
+                        status: QpStatus::Solved,
+                        path: if result.warm_unchanged && warm {
+                            SolvePath::Warm
+                        } else {
+                            SolvePath::WarmCorrected
+                        },
+                        iterations: 0,
+                        corrections: steps,
+                        stationarity_residual: residuals.stationarity,
+                        max_violation: residuals.max_violation,
+                    };
+                }
+            }
+            DualStatus::Infeasible => {
+                x.fill(0.0);
+                return QpOutcome::failed(QpStatus::Infeasible, 0, steps);
+            }
+            DualStatus::IterationLimit | DualStatus::Numerical => {}
+        }
+        x.fill(0.0);
+        self.fallbacks.hard += 1;
+        self.solve_clarabel(problem, x, steps)
+    }
+
+    /// The `clarabel` backend: the certified warm start, else Clarabel.
+    fn solve_warm_then_clarabel(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
         let mut corrections = 0;
         if self.settings.warm_start_enabled {
             match self
@@ -376,6 +508,26 @@ impl QpSolver {
     pub fn settings(&self) -> &SolverSettings {
         &self.settings
     }
+
+    /// Selects the backend of the hard QP (benchmarks and differential tests
+    /// run both on one problem stream).
+    pub fn set_backend(&mut self, backend: SolverBackend) {
+        self.settings.backend = backend;
+    }
+
+    /// How often the `active_set` backend fell back to Clarabel (expected never).
+    pub fn fallbacks(&self) -> FallbackCounts {
+        self.fallbacks
+    }
+}
+
+/// Solves of the `active_set` backend that ended on Clarabel, since setup.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FallbackCounts {
+    /// Hard QPs (iteration cap, failed factorisation or certificate).
+    pub hard: u64,
+    /// Relaxed QPs.
+    pub relaxed: u64,
 }
 
 #[cfg(test)]

@@ -212,3 +212,109 @@ impl RandomQpSequence {
         }
     }
 }
+
+/// Fills `problem` (≥ 16 rows for a degenerate vertex) with a QP whose optimum
+/// x0 lies on `tight` ≥ 13 rows at once (more than the 12 variables: a
+/// degenerate vertex, multipliers not unique), some of them with zero
+/// multiplier (weakly active); the rest of the rows are slack or disabled.
+/// g = −P x0 + Cᵀλ with λ ≥ 0 on the tight rows makes x0 the optimum.
+pub fn degenerate_problem(rng: &mut SplitMix64, problem: &mut QpProblem) {
+    let m = problem.n_rows();
+    let task = SMatrix::<f64, TASK_ROWS, N_VARS>::from_fn(|_, _| 0.3 * rng.normal());
+    let hessian: VarMatrix =
+        task.transpose() * task + VarMatrix::identity() * 10f64.powf(rng.uniform(-6.0, -2.0));
+    problem.hessian = hessian;
+    for j in 0..N_VARS {
+        problem.lower[j] = -rng.uniform(0.5, 4.0);
+        problem.upper[j] = rng.uniform(0.5, 4.0);
+    }
+    let x0 = VarVector::from_fn(|j, _| 0.5 * rng.uniform(problem.lower[j], problem.upper[j]));
+    let tight = rng.range(13.min(m), m.min(24));
+    let mut gradient = -(hessian * x0);
+    for i in 0..m {
+        if i >= tight && rng.chance(0.3) {
+            problem.disable_row(i);
+            continue;
+        }
+        let one_leg = rng.chance(0.5);
+        let leg = rng.range(0, 1);
+        let mut cx = 0.0;
+        for j in 0..N_VARS {
+            let used = !one_leg || j / 6 == leg;
+            let v = if used { 0.3 * rng.normal() } else { 0.0 };
+            problem.rows[(i, j)] = v;
+            cx += v * x0[j];
+        }
+        if i < tight {
+            problem.rows_rhs[i] = cx;
+            // A third of the tight rows are weakly active (λ = 0).
+            let lambda = if rng.chance(0.33) {
+                0.0
+            } else {
+                rng.uniform(0.01, 2.0)
+            };
+            for j in 0..N_VARS {
+                gradient[j] += lambda * problem.rows[(i, j)];
+            }
+        } else {
+            problem.rows_rhs[i] = cx - rng.uniform(0.01, 1.0);
+        }
+    }
+    problem.gradient = gradient;
+}
+
+/// Fills `problem` (≥ 2 rows) with an infeasible QP shaped like the
+/// controller's, one of three kinds: two rows that contradict each other
+/// (C x ≥ c₁ and −C x ≥ c₂ with c₁ + c₂ > 0), a damper inside d_s asking for a
+/// separation speed beyond what the joint bounds allow, or a row that no point
+/// of the box satisfies. The other rows are random dampers, kept feasible at
+/// the box-clamped origin as in [`RandomQpSequence`].
+pub fn infeasible_problem(rng: &mut SplitMix64, problem: &mut QpProblem) {
+    let m = problem.n_rows();
+    let sequence = RandomQpSequence::new(rng.next_u64(), m);
+    sequence.fill(problem);
+    if m < 2 {
+        return;
+    }
+    let a = rng.range(0, m - 1);
+    let b = (a + 1 + rng.range(0, m - 2)) % m;
+    let row = VarVector::from_fn(|_, _| 0.3 * rng.normal());
+    // The largest value C x can reach over the box.
+    let reach: f64 = (0..N_VARS)
+        .map(|j| (row[j] * problem.upper[j]).max(row[j] * problem.lower[j]))
+        .sum();
+    match rng.range(0, 2) {
+        0 => {
+            let c1 = rng.uniform(-0.5, 0.5);
+            let c2 = -c1 + rng.uniform(0.01, 0.5);
+            for j in 0..N_VARS {
+                problem.rows[(a, j)] = row[j];
+                problem.rows[(b, j)] = -row[j];
+            }
+            problem.rows_rhs[a] = c1;
+            problem.rows_rhs[b] = c2;
+        }
+        1 => {
+            // Slow joints: the damper's demand (d < d_s) is out of reach.
+            for j in 0..N_VARS {
+                let limit = rng.uniform(0.001, 0.05);
+                (problem.lower[j], problem.upper[j]) = (-limit, limit);
+            }
+            let reach: f64 = (0..N_VARS).map(|j| row[j].abs() * problem.upper[j]).sum();
+            for j in 0..N_VARS {
+                problem.rows[(a, j)] = row[j];
+            }
+            problem.rows_rhs[a] = reach + rng.uniform(0.01, 0.3);
+            // Keep the other rows satisfiable at the origin of the new box.
+            for i in (0..m).filter(|i| *i != a) {
+                problem.rows_rhs[i] = problem.rows_rhs[i].min(0.0);
+            }
+        }
+        _ => {
+            for j in 0..N_VARS {
+                problem.rows[(a, j)] = row[j];
+            }
+            problem.rows_rhs[a] = reach + rng.uniform(1e-3, 1.0);
+        }
+    }
+}

@@ -9,6 +9,7 @@ use super::*;
 /// Clarabel-only settings at the config's tolerances.
 fn clarabel_only() -> SolverSettings {
     SolverSettings {
+        backend: SolverBackend::Clarabel,
         warm_start_enabled: false,
         ..SolverSettings::default()
     }

@@ -10,9 +10,9 @@ use thiserror::Error;
 pub enum SolverBackend {
     /// The dual active-set solver (Goldfarb–Idnani), warm-started from the previous
     /// tick's active set; Clarabel only as the last resort on a numerical failure.
+    #[default]
     ActiveSet,
     /// Clarabel, behind the certified warm start of issue 5 (the path before issue 12).
-    #[default]
     Clarabel,
 }
 
@@ -40,6 +40,12 @@ pub struct SolverSettings {
     pub warm_max_corrections: u32,
     /// Try the certified warm start before Clarabel.
     pub warm_start_enabled: bool,
+    /// Active-set backend: most steps (adds, drops, dual steps) per solve before
+    /// giving up and falling back to Clarabel (counted).
+    pub active_set_max_iter: u32,
+    /// Active-set backend: largest accepted violation of a row or bound (row
+    /// units, rad/s for bounds); a constraint violated by more is added.
+    pub active_set_tol_feasibility: f64,
     /// ℓ1 weight ρ of a slack in the relaxed QP (objective units per m/s of
     /// violation), multiplied by the problem's scale `1 + ‖g‖∞ + max|P|`. The
     /// relaxed optimum equals the hard one whenever the hard QP is feasible and
@@ -55,7 +61,7 @@ impl Default for SolverSettings {
     /// The values of `config/coman.toml` `[solver]`, warm start on.
     fn default() -> Self {
         Self {
-            backend: SolverBackend::Clarabel,
+            backend: SolverBackend::ActiveSet,
             max_iter: 50,
             tol_feas: 1e-8,
             tol_gap_abs: 1e-8,
@@ -64,6 +70,8 @@ impl Default for SolverSettings {
             warm_tol_feasibility: 1e-9,
             warm_max_corrections: 4,
             warm_start_enabled: true,
+            active_set_max_iter: 200,
+            active_set_tol_feasibility: 1e-10,
             relaxed_weight_l1: 1e4,
             relaxed_weight_quadratic: 1.0,
         }
@@ -99,11 +107,14 @@ impl QpStatus {
 /// Which path produced the answer of a solve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolvePath {
-    /// The previous active set, certified without change.
+    /// The previous active set, certified without change (no active-set step).
     Warm,
-    /// The previous active set after one or more certified corrections.
+    /// From the previous active set (or none, when the warm start is off) after
+    /// one or more active-set steps: certified corrections (`clarabel`
+    /// backend) or the dual active-set solver's steps (`active_set` backend).
     WarmCorrected,
-    /// Clarabel (the warm path was off or refused).
+    /// Clarabel: the `clarabel` backend after the warm path was off or refused,
+    /// or the `active_set` backend's last resort after a numerical failure.
     Clarabel,
     /// The hard QP was infeasible (status Infeasible); x solves the relaxed QP:
     /// collision rows softened by penalised slacks, bounds hard.
@@ -121,7 +132,9 @@ pub struct QpOutcome {
     pub path: SolvePath,
     /// Clarabel interior-point iterations (0 when the warm path accepted).
     pub iterations: u32,
-    /// Warm-path active-set corrections tried (accepted or not).
+    /// Active-set steps: the certified warm path's corrections (tried, accepted
+    /// or not) on the `clarabel` backend; the dual active-set solver's adds,
+    /// drops and dual steps on the `active_set` backend (hard and relaxed solves).
     pub corrections: u32,
     /// ‖Px+g−Cᵀλ−μ_lb+μ_ub‖∞ of the returned answer (0 when there is none, and
     /// for a relaxed answer, which has no hard multipliers).

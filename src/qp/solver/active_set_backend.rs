@@ -1,0 +1,249 @@
+//! The `active_set` backend: the tick's QP and its relaxed form on the dual
+//! active-set solver of `dual/`, with every buffer sized at setup.
+//!
+//! Rows that are disabled (all coefficients zero, c ≤ 0: always satisfied) are
+//! left out before the solve, so a tick pays only for the pairs within d_i; the
+//! others keep their slot in the problem. Two solver instances: the hard QP
+//! over the 12 joint velocities, and the relaxed QP over [q̇ (12); s (k)] with a
+//! slack per live row (capacity 12 + m), so the relaxed solve allocates nothing
+//! either. No allocation after `new`, no panic.
+
+use super::active_set::{BoundState, SolutionState};
+use super::dual::{ConstraintView, DualActiveSet, DualResult, DualSettings, DualStatus, Kind};
+use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+use super::relaxed::RelaxedWeights;
+
+/// The hard and relaxed instances and the live-row buffers.
+pub(crate) struct ActiveSetBackend {
+    hard: DualActiveSet,
+    relaxed: DualActiveSet,
+    /// Problem row index of each live row.
+    live: Vec<usize>,
+    /// Live rows' coefficients, row-major (k × 12).
+    coeffs: Vec<f64>,
+    /// Live rows' right-hand sides.
+    rhs: Vec<f64>,
+    n_live: usize,
+    /// Warm set as constraint indices.
+    warm: Vec<usize>,
+}
+
+impl ActiveSetBackend {
+    /// Buffers for `n_rows` rows. Setup code: allocates.
+    pub(crate) fn new(n_rows: usize) -> Self {
+        Self {
+            hard: DualActiveSet::new(N_VARS, n_rows + 2 * N_VARS),
+            relaxed: DualActiveSet::new(N_VARS + n_rows, 2 * n_rows + 2 * N_VARS),
+            live: vec![0; n_rows],
+            coeffs: vec![0.0; n_rows * N_VARS],
+            rhs: vec![0.0; n_rows],
+            n_live: 0,
+            warm: Vec::with_capacity(2 * n_rows + 2 * N_VARS),
+        }
+    }
+
+    /// Copies the rows in use (any nonzero coefficient, or c > 0) row-major.
+    fn load_rows(&mut self, problem: &QpProblem) {
+        let mut k = 0;
+        let m = problem.rows.nrows().min(problem.rows_rhs.len());
+        for i in 0..m {
+            let c = problem.rows_rhs[i];
+            let row = problem.rows.row(i);
+            if c <= 0.0 && row.iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            let (Some(slot), Some(dst), Some(r)) = (
+                self.live.get_mut(k),
+                self.coeffs.get_mut(k * N_VARS..(k + 1) * N_VARS),
+                self.rhs.get_mut(k),
+            ) else {
+                break;
+            };
+            *slot = i;
+            for (d, v) in dst.iter_mut().zip(row.iter()) {
+                *d = *v;
+            }
+            *r = c;
+            k += 1;
+        }
+        self.n_live = k;
+    }
+
+    /// Solves the hard QP from the warm set `start` (None: cold). On Optimal, x
+    /// and `state` (active set and multipliers, every row and bound) hold the
+    /// answer; the caller certifies it.
+    pub(crate) fn solve_hard(
+        &mut self,
+        problem: &QpProblem,
+        p_sym: &VarMatrix,
+        start: Option<&SolutionState>,
+        settings: &DualSettings,
+        x: &mut VarVector,
+        state: &mut SolutionState,
+    ) -> DualResult {
+        self.load_rows(problem);
+        let (h, g) = self.hard.data_mut(N_VARS);
+        for (dst, src) in h.iter_mut().zip(p_sym.iter()) {
+            *dst = *src;
+        }
+        for (dst, src) in g.iter_mut().zip(problem.gradient.iter()) {
+            *dst = *src;
+        }
+        self.warm.clear();
+        let view = ConstraintView::new(
+            &self.coeffs,
+            &self.rhs,
+            &problem.lower,
+            &problem.upper,
+            self.n_live,
+            false,
+        );
+        let live = self.live.get(..self.n_live).unwrap_or(&[]);
+        push_warm_set(&view, live, start, &mut self.warm);
+        let dual = self.hard.solve(&view, &self.warm, settings);
+        if dual.status == DualStatus::Optimal {
+            for (dst, src) in x.iter_mut().zip(self.hard.x()) {
+                *dst = *src;
+            }
+            write_state(&view, &self.live, &self.hard, state);
+        }
+        dual
+    }
+
+    /// Solves the relaxed QP (see `relaxed.rs`) from every slack at zero plus
+    /// the warm set `start`. On Optimal writes x
+    /// (clamped into [lb, ub], which the solver meets to its tolerance) and
+    /// returns the stationarity residual of the relaxed problem too.
+    pub(crate) fn solve_relaxed(
+        &mut self,
+        problem: &QpProblem,
+        p_sym: &VarMatrix,
+        weights: &RelaxedWeights,
+        start: Option<&SolutionState>,
+        settings: &DualSettings,
+        x: &mut VarVector,
+    ) -> (DualResult, f64) {
+        self.load_rows(problem);
+        let k = self.n_live;
+        let n = N_VARS + k;
+        let (h, g) = self.relaxed.data_mut(n);
+        if h.len() != n * n || g.len() != n {
+            return (
+                DualResult {
+                    status: DualStatus::Numerical,
+                    iterations: 0,
+                    warm_unchanged: false,
+                },
+                f64::INFINITY,
+            );
+        }
+        h.fill(0.0);
+        for col in 0..N_VARS {
+            for row in 0..N_VARS {
+                h[col * n + row] = p_sym[(row, col)];
+            }
+        }
+        for i in N_VARS..n {
+            h[i * n + i] = weights.quadratic;
+        }
+        for (dst, src) in g.iter_mut().zip(problem.gradient.iter()) {
+            *dst = *src;
+        }
+        for v in g.iter_mut().skip(N_VARS) {
+            *v = weights.l1;
+        }
+        let view = ConstraintView::new(
+            &self.coeffs,
+            &self.rhs,
+            &problem.lower,
+            &problem.upper,
+            k,
+            true,
+        );
+        // Warm set: every slack at zero (the relaxed QP then starts as the hard
+        // one, and gives up rows by dropping their slack bound), plus the last
+        // hard active set.
+        self.warm.clear();
+        for i in 0..k {
+            if self.warm.len() < self.warm.capacity() {
+                self.warm.push(view.index(Kind::Slack(i)));
+            }
+        }
+        let live = self.live.get(..k).unwrap_or(&[]);
+        push_warm_set(&view, live, start, &mut self.warm);
+        let dual = self.relaxed.solve(&view, &self.warm, settings);
+        let mut stationarity = f64::INFINITY;
+        if dual.status == DualStatus::Optimal {
+            stationarity = self.relaxed.stationarity(&view);
+            for (j, (dst, src)) in x.iter_mut().zip(self.relaxed.x()).enumerate() {
+                *dst = src.clamp(problem.lower[j], problem.upper[j]);
+            }
+        }
+        (dual, stationarity)
+    }
+}
+
+/// Appends the active rows and bounds of `start` as constraint indices of
+/// `view` (never beyond the capacity of `warm`: no allocation).
+fn push_warm_set(
+    view: &ConstraintView<'_>,
+    live: &[usize],
+    start: Option<&SolutionState>,
+    warm: &mut Vec<usize>,
+) {
+    let Some(start) = start else { return };
+    for (pos, &row) in live.iter().enumerate() {
+        if start.rows.get(row).copied().unwrap_or(false) && warm.len() < warm.capacity() {
+            warm.push(view.index(Kind::Row(pos)));
+        }
+    }
+    for (j, bound) in start.bounds.iter().enumerate() {
+        let kind = match bound {
+            BoundState::Free => continue,
+            BoundState::Lower => Kind::Lower(j),
+            BoundState::Upper => Kind::Upper(j),
+        };
+        if warm.len() < warm.capacity() {
+            warm.push(view.index(kind));
+        }
+    }
+}
+
+/// The active set and multipliers of the hard instance, over every row and bound.
+fn write_state(
+    view: &ConstraintView<'_>,
+    live: &[usize],
+    solver: &DualActiveSet,
+    state: &mut SolutionState,
+) {
+    state.rows.iter_mut().for_each(|a| *a = false);
+    state.row_multipliers.iter_mut().for_each(|l| *l = 0.0);
+    state.bounds = [BoundState::Free; N_VARS];
+    state.lower = VarVector::zeros();
+    state.upper = VarVector::zeros();
+    for (&c, &u) in solver.active().iter().zip(solver.multipliers()) {
+        let u = u.max(0.0);
+        match view.kind(c) {
+            Kind::Row(pos) => {
+                if let Some(&row) = live.get(pos) {
+                    if let Some(a) = state.rows.get_mut(row) {
+                        *a = true;
+                    }
+                    if let Some(l) = state.row_multipliers.get_mut(row) {
+                        *l = u;
+                    }
+                }
+            }
+            Kind::Slack(_) => {}
+            Kind::Lower(j) if j < N_VARS => {
+                state.bounds[j] = BoundState::Lower;
+                state.lower[j] = u;
+            }
+            Kind::Upper(j) if j < N_VARS => {
+                state.bounds[j] = BoundState::Upper;
+                state.upper[j] = u;
+            }
+            Kind::Lower(_) | Kind::Upper(_) => {}
+        }
+    }
+}
