@@ -1,4 +1,5 @@
-//! QP solve time: Clarabel every tick vs the certified warm path, on drifting
+//! QP solve time: Clarabel every tick, the certified warm path (then Clarabel), and
+//! the dual active-set solver warm and cold, on drifting
 //! sequences of controller-shaped problems with 7–31 rows.
 //!
 //! Each iteration solves the next problem of a pre-generated sequence (made
@@ -9,7 +10,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sidestep::qp::solver::random::RandomQpSequence;
-use sidestep::qp::{QpProblem, QpSolver, SolverSettings, VarVector};
+use sidestep::qp::{QpProblem, QpSolver, SolverBackend, SolverSettings, VarVector};
 
 /// Problems per pre-generated sequence (cycled through).
 const SEQUENCE_LEN: usize = 2000;
@@ -30,8 +31,14 @@ fn solve(c: &mut Criterion) {
     let mut group = c.benchmark_group("qp_solve");
     for n_rows in [7, 15, 23, 31] {
         let problems = sequence(n_rows);
-        for (name, warm) in [("clarabel", false), ("warm", true)] {
+        for (name, backend, warm) in [
+            ("clarabel", SolverBackend::Clarabel, false),
+            ("warm_clarabel", SolverBackend::Clarabel, true),
+            ("active_set", SolverBackend::ActiveSet, true),
+            ("active_set_cold", SolverBackend::ActiveSet, false),
+        ] {
             let settings = SolverSettings {
+                backend,
                 warm_start_enabled: warm,
                 ..SolverSettings::default()
             };

@@ -1,6 +1,6 @@
 //! Criterion benches of the tick, per stage and whole, on the real cross-legged
 //! inputs: kinematics, assembly (validation + kinematics + distances + objective),
-//! the solve, and the whole tick on the warm path and Clarabel-only; scaling with
+//! the solve, and the whole tick on each solver path (see `PATHS`); scaling with
 //! 0..16 obstacles. Inputs are generated outside the timed closures.
 
 mod common;
@@ -8,6 +8,16 @@ mod common;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sidestep::control::{assemble, tick, TickOutput, TickWorkspace};
 use sidestep::model::{forward_kinematics, sole_jacobians, KinematicsWorkspace};
+use sidestep::qp::SolverBackend;
+
+/// Solver paths compared: the active-set backend (warm, and cold from an empty
+/// set), the certified warm start + Clarabel (the path before issue 12), Clarabel only.
+const PATHS: [(&str, SolverBackend, bool); 4] = [
+    ("active_set", SolverBackend::ActiveSet, true),
+    ("active_set_cold", SolverBackend::ActiveSet, false),
+    ("warm_clarabel", SolverBackend::Clarabel, true),
+    ("clarabel_only", SolverBackend::Clarabel, false),
+];
 
 fn stages(c: &mut Criterion) {
     let inputs = common::cross_legged_inputs();
@@ -36,8 +46,9 @@ fn stages(c: &mut Criterion) {
             })
         },
     );
-    for (name, warm) in [("warm", true), ("clarabel_only", false)] {
+    for (name, backend, warm) in PATHS {
         let mut ws = TickWorkspace::new(&model).expect("workspace");
+        ws.solver_mut().set_backend(backend);
         ws.solver_mut().set_warm_start_enabled(warm);
         let mut out = TickOutput::new(model.n_rows());
         // Only the solve is timed: each iteration assembles the next tick's QP first.
@@ -66,8 +77,9 @@ fn whole_tick(c: &mut Criterion) {
     for &n in &common::SCALING {
         let model = common::controller(n.max(1));
         let obstacles = common::obstacles(n);
-        for (name, warm) in [("warm", true), ("clarabel_only", false)] {
+        for (name, backend, warm) in PATHS {
             let mut ws = TickWorkspace::new(&model).expect("workspace");
+            ws.solver_mut().set_backend(backend);
             ws.solver_mut().set_warm_start_enabled(warm);
             let mut out = TickOutput::new(model.n_rows());
             let mut k = 0usize;

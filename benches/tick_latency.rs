@@ -1,56 +1,123 @@
-//! Tick latency percentiles (HdrHistogram) on the real cross-legged inputs, warm
-//! path vs Clarabel-only, for 0..16 obstacles, printed as one table with ratios:
+//! Tick latency percentiles (HdrHistogram) on the real cross-legged inputs, the path
+//! before issue 12 and the new one side by side in one table:
 //!
 //!     cargo bench --bench tick_latency
 //!
-//! Each configuration replays the whole run several times (≥ 9,900 ticks) in order,
-//! so the warm start sees the real tick-to-tick drift. Wall time of `tick()` only.
+//! - paths: "old" = the `clarabel` backend (certified warm start, else Clarabel) with
+//!   every obstacle pair computed exactly; "new" = the `active_set` backend with the
+//!   broad phase;
+//! - obstacles (8 slots in every configuration): none; 2 near the swing leg; 6 far;
+//!   2 near + 6 far;
+//! - modes: hot (ticks back to back), cold (a 5 ms sleep before each tick, as in the
+//!   service), cold + interference (8 MiB of memory swept, then the 5 ms sleep: what
+//!   the HAL and gait processes do to the caches on a shared PC);
+//! - per tick: the whole tick and its two stages, assemble (validation, kinematics,
+//!   distances, objective, bounds) and solve (the QP, integration, eq 31).
+//!
+//! Each hot configuration replays the run in order (≥ 9,900 ticks), so the warm start
+//! sees the real tick-to-tick drift; each cold one 1,000 ticks. Wall time only.
 
 mod common;
 
-use std::time::Instant;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 use hdrhistogram::Histogram;
-use sidestep::control::{tick, TickOutput, TickWorkspace};
-use sidestep::qp::SolvePath;
+use sidestep::control::{assemble, solve, ControllerModel, ObstacleSet, TickOutput, TickWorkspace};
+use sidestep::qp::{SolvePath, SolverBackend};
+use sidestep::scenario::RecordedInputs;
 
-struct Row {
-    p50: f64,
-    p99: f64,
-    p999: f64,
-    max: f64,
-    clarabel_share: f64,
+#[derive(Clone, Copy, PartialEq)]
+enum Mode {
+    Hot,
+    Cold,
+    ColdSwept,
 }
 
-fn measure(n_obstacles: usize, warm: bool, inputs: &[sidestep::scenario::RecordedInputs]) -> Row {
-    let model = common::controller(n_obstacles.max(1));
-    let obstacles = common::obstacles(n_obstacles);
-    let mut ws = TickWorkspace::new(&model).expect("workspace");
-    ws.solver_mut().set_warm_start_enabled(warm);
+struct Percentiles {
+    tick: Histogram<u64>,
+    assemble: Histogram<u64>,
+    solve: Histogram<u64>,
+    clarabel: usize,
+    ticks: usize,
+}
+
+fn histogram() -> Histogram<u64> {
+    Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).expect("histogram")
+}
+
+fn us(h: &Histogram<u64>, q: f64) -> f64 {
+    h.value_at_quantile(q) as f64 / 1e3
+}
+
+/// Sweeps `buffer` (reads and writes every cache line), evicting the caches.
+fn sweep(buffer: &mut [u8]) {
+    for chunk in buffer.chunks_mut(64) {
+        chunk[0] = chunk[0].wrapping_add(1);
+    }
+    black_box(&buffer);
+}
+
+fn measure(
+    model: &ControllerModel,
+    obstacles: &ObstacleSet,
+    inputs: &[RecordedInputs],
+    mode: Mode,
+    ticks: usize,
+    buffer: &mut [u8],
+) -> Percentiles {
+    let mut ws = TickWorkspace::new(model).expect("workspace");
     let mut out = TickOutput::new(model.n_rows());
-    let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).expect("histogram");
-    let passes = 9_900usize.div_ceil(inputs.len());
-    let (mut ticks, mut clarabel) = (0usize, 0usize);
-    for _ in 0..passes {
-        ws.reset();
-        for r in inputs {
-            let i = r.tick_inputs(&obstacles);
-            let t0 = Instant::now();
-            tick(&model, &mut ws, &i, &mut out);
-            let ns = t0.elapsed().as_nanos() as u64;
-            h.saturating_record(ns.max(1));
-            ticks += 1;
-            clarabel += usize::from(out.report.qp.path == SolvePath::Clarabel);
+    let mut p = Percentiles {
+        tick: histogram(),
+        assemble: histogram(),
+        solve: histogram(),
+        clarabel: 0,
+        ticks: 0,
+    };
+    let mut k = 0usize;
+    while p.ticks < ticks {
+        if k % inputs.len() == 0 {
+            ws.reset();
         }
+        let r = &inputs[k % inputs.len()];
+        k += 1;
+        let i = r.tick_inputs(obstacles);
+        match mode {
+            Mode::Hot => {}
+            Mode::Cold => std::thread::sleep(Duration::from_millis(5)),
+            Mode::ColdSwept => {
+                sweep(buffer);
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        }
+        let t0 = Instant::now();
+        let assembled = assemble(model, &mut ws, &i, &mut out);
+        let t1 = Instant::now();
+        if let Some(a) = assembled {
+            solve(model, &mut ws, &a, &mut out);
+        }
+        let t2 = Instant::now();
+        let ns = |d: Duration| (d.as_nanos() as u64).max(1);
+        p.tick.saturating_record(ns(t2 - t0));
+        p.assemble.saturating_record(ns(t1 - t0));
+        p.solve.saturating_record(ns(t2 - t1));
+        p.ticks += 1;
+        p.clarabel +=
+            usize::from(out.report.qp.path == SolvePath::Clarabel || out.report.qp.iterations > 0);
     }
-    let us = |q: f64| h.value_at_quantile(q) as f64 / 1e3;
-    Row {
-        p50: us(0.5),
-        p99: us(0.99),
-        p999: us(0.999),
-        max: h.max() as f64 / 1e3,
-        clarabel_share: clarabel as f64 / ticks as f64,
-    }
+    p
+}
+
+fn controller(new: bool) -> ControllerModel {
+    let mut model = common::controller(8);
+    model.solver.backend = if new {
+        SolverBackend::ActiveSet
+    } else {
+        SolverBackend::Clarabel
+    };
+    model.broad_phase_enabled = new;
+    model
 }
 
 fn main() {
@@ -60,32 +127,79 @@ fn main() {
     if quick {
         inputs.truncate(200);
     }
-    println!(
-        "tick wall time (µs) on the cross-legged run, {} ticks per configuration",
+    let hot_ticks = if quick {
+        200
+    } else {
         9_900usize.div_ceil(inputs.len()) * inputs.len()
+    };
+    let cold_ticks = if quick { 10 } else { 1_000 };
+    let mut buffer = vec![0u8; 8 << 20];
+    let configs = [
+        ("none", common::near_and_far(0, 0)),
+        ("2 near", common::near_and_far(2, 0)),
+        ("6 far", common::near_and_far(0, 6)),
+        ("2n + 6f", common::near_and_far(2, 6)),
+    ];
+    println!(
+        "tick wall time (µs), cross-legged run, 8 obstacle slots; hot {hot_ticks} ticks, cold {cold_ticks} ticks per row"
     );
     println!(
-        "{:>9} | {:>8} {:>8} {:>8} {:>8} {:>9} | {:>8} {:>8} {:>8} {:>8} | {:>9} {:>9}",
-        "obstacles",
-        "warm p50",
-        "p99",
-        "p99.9",
-        "max",
-        "clarabel%",
-        "cl. p50",
-        "p99",
-        "p99.9",
-        "max",
-        "p50 ratio",
-        "p99 ratio"
+        "{:>8} {:>4} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} | {:>6}",
+        "obst.", "path",
+        "hot50", "p99", "asm50", "slv50",
+        "cold50", "p99", "asm50", "slv50",
+        "swpt50", "p99", "asm50", "slv50",
+        "max hot", "cold", "swept", "clar.%"
     );
-    for &n in &common::SCALING {
-        let w = measure(n, true, &inputs);
-        let c = measure(n, false, &inputs);
+    let mut p50_new_hot = Vec::new();
+    for (name, obstacles) in &configs {
+        for new in [false, true] {
+            let model = controller(new);
+            let hot = measure(
+                &model,
+                obstacles,
+                &inputs,
+                Mode::Hot,
+                hot_ticks,
+                &mut buffer,
+            );
+            let cold = measure(
+                &model,
+                obstacles,
+                &inputs,
+                Mode::Cold,
+                cold_ticks,
+                &mut buffer,
+            );
+            let swept = measure(
+                &model,
+                obstacles,
+                &inputs,
+                Mode::ColdSwept,
+                cold_ticks,
+                &mut buffer,
+            );
+            if new {
+                p50_new_hot.push(us(&hot.tick, 0.5));
+            }
+            println!(
+                "{:>8} {:>4} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.1} {:>6.1} {:>6.1} | {:>5.2}%",
+                name,
+                if new { "new" } else { "old" },
+                us(&hot.tick, 0.5), us(&hot.tick, 0.99), us(&hot.assemble, 0.5), us(&hot.solve, 0.5),
+                us(&cold.tick, 0.5), us(&cold.tick, 0.99), us(&cold.assemble, 0.5), us(&cold.solve, 0.5),
+                us(&swept.tick, 0.5), us(&swept.tick, 0.99), us(&swept.assemble, 0.5), us(&swept.solve, 0.5),
+                hot.tick.max() as f64 / 1e3, cold.tick.max() as f64 / 1e3, swept.tick.max() as f64 / 1e3,
+                100.0 * hot.clarabel as f64 / hot.ticks as f64,
+            );
+        }
+    }
+    if let [none, near, far, both] = p50_new_hot[..] {
         println!(
-            "{:>9} | {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.2}% | {:>8.1} {:>8.1} {:>8.1} {:>8.1} | {:>8.1}x {:>8.1}x",
-            n, w.p50, w.p99, w.p999, w.max, 100.0 * w.clarabel_share, c.p50, c.p99, c.p999, c.max,
-            c.p50 / w.p50, c.p99 / w.p99
+            "new path, hot p50: each near obstacle adds {:.3} µs, each far one {:.3} µs (2 near + 6 far vs 2 near: {:.3} µs each)",
+            (near - none) / 2.0,
+            (far - none) / 6.0,
+            (both - near) / 6.0
         );
     }
 }

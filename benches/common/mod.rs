@@ -46,5 +46,24 @@ pub fn obstacles(k: usize) -> ObstacleSet {
     set
 }
 
+/// `near` posts from [`obstacles`] (along the right foot's path, within d_i at
+/// times) and `far` posts 0.8 m to its right (never within d_i).
+pub fn near_and_far(near: usize, far: usize) -> ObstacleSet {
+    let mut set = ObstacleSet::default();
+    for o in obstacles(near).as_slice() {
+        set.push(*o);
+    }
+    for i in 0..far {
+        set.push(ObstacleBox {
+            world_t_box: Isometry3::from_parts(
+                Translation3::new(0.1 + 0.15 * i as f64, -0.8, 0.09),
+                UnitQuaternion::identity(),
+            ),
+            half_extents_m: Vector3::new(0.01, 0.02, 0.09),
+        });
+    }
+    set
+}
+
 /// Obstacle counts of the scaling bench.
 pub const SCALING: [usize; 6] = [0, 1, 2, 4, 8, 16];

@@ -18,6 +18,7 @@
     )
 )]
 
+mod broad_phase;
 mod pair;
 mod penetration;
 mod segment_box;
@@ -29,6 +30,7 @@ mod reference;
 #[cfg(test)]
 mod tests;
 
+pub use broad_phase::distance_lower_bound;
 pub use pair::{pair_geometry_to, PairGeometry};
 pub use velocity_damper::velocity_damper_rhs;
 pub use volume::{CollisionVolume, VolumeError, VolumeShape, MAX_EXTENT_M};

@@ -407,3 +407,50 @@ fn coplanar_overlapping_feet_push_up_or_down() {
     assert!((g.distance_m + 0.04).abs() < 1e-12, "{}", g.distance_m);
     assert!((g.normal_pelvis.z.abs() - 1.0).abs() < 1e-12);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4 * CASES))]
+
+    /// The broad phase never skips a pair it should not: where its bound is
+    /// positive it is at most the exact distance.
+    #[test]
+    fn broad_phase_bound_never_exceeds_the_distance(
+        s1 in any_shape(), s2 in any_shape(), pose1 in pose(0.3), pose2 in pose(0.3)
+    ) {
+        let (g, _) = geometry(&s1, &pose1, &s2, &pose2);
+        let v1 = CollisionVolume::new(&s1).unwrap();
+        let v2 = CollisionVolume::new(&s2).unwrap();
+        let bound = distance_lower_bound(&v1, &pose1, &v2, &pose2);
+        prop_assert!(!bound.is_nan());
+        if bound > 0.0 {
+            prop_assert!(bound <= g.distance_m + 1e-12, "bound {bound} above distance {}", g.distance_m);
+        }
+        // And it is symmetric in the cases it can be (no box core on either side).
+        let swapped = distance_lower_bound(&v2, &pose2, &v1, &pose1);
+        prop_assert!(swapped <= g.distance_m + 1e-12 || swapped <= 0.0);
+    }
+}
+
+#[test]
+fn broad_phase_is_tight_for_a_far_post_and_refuses_a_bad_pose() {
+    // A 2 cm post 0.5 m ahead of a sphere of radius 3 cm: the bound is the distance.
+    let post = CollisionVolume::new(&VolumeShape::OrientedBox {
+        frame_T_box: Isometry3::translation(0.5, 0.0, 0.0),
+        half_extents_m: Vector3::new(0.01, 0.01, 0.09),
+    })
+    .unwrap();
+    let ball = CollisionVolume::new(&VolumeShape::Capsule {
+        a_m: Point3::origin(),
+        b_m: Point3::origin(),
+        radius_m: 0.03,
+    })
+    .unwrap();
+    let id = Isometry3::identity();
+    let bound = distance_lower_bound(&ball, &id, &post, &id);
+    assert!((bound - (0.49 - 0.03)).abs() <= 1e-12, "{bound}");
+    let bad = Isometry3::translation(f64::NAN, 0.0, 0.0);
+    assert_eq!(
+        distance_lower_bound(&ball, &bad, &post, &id),
+        f64::NEG_INFINITY
+    );
+}

@@ -70,6 +70,9 @@ pub struct ControllerModel {
     pub joint_range_margin_rad: f64,
     /// Collision rows on (the product) or off (to show the collision they prevent).
     pub avoidance_enabled: bool,
+    /// Skip the exact distance of obstacle pairs that cannot come within d_i
+    /// (on; off only to bench the path before issue 12).
+    pub broad_phase_enabled: bool,
 }
 
 /// Setup failure after validation (should not happen for a validated config).
@@ -199,6 +202,7 @@ impl ControllerModel {
             stance_rad,
             joint_range_margin_rad: c.service.joint_range_margin_rad,
             avoidance_enabled: true,
+            broad_phase_enabled: true,
         })
     }
 

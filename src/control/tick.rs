@@ -10,7 +10,7 @@ use super::faults::FaultFlags;
 use super::io::{GaitInput, TickInputs, TickOutput};
 use super::setup::{ControllerModel, RowKind};
 use super::workspace::TickWorkspace;
-use crate::collision::{pair_geometry_to, velocity_damper_rhs};
+use crate::collision::{distance_lower_bound, pair_geometry_to, velocity_damper_rhs};
 use crate::model::{
     forward_kinematics, manipulability_gradient_to, point_jacobian_to, sole_jacobians, JointVector,
 };
@@ -302,6 +302,15 @@ fn collision_rows(
                 )
             }
         };
+        // Broad phase (obstacle pairs): a pair that cannot come within d_i skips the
+        // exact query; its row stays disabled and its distance reads as the bound.
+        if model.broad_phase_enabled && matches!(kind, RowKind::Obstacle { .. }) {
+            let bound = distance_lower_bound(volume_a, &pose_a, volume_b, &pose_b);
+            if bound >= model.damper.d_i_m {
+                set_row_far(ws, report, row, bound);
+                continue;
+            }
+        }
         pair_geometry_to(volume_a, &pose_a, volume_b, &pose_b, &mut ws.pair);
         let d = ws.pair.distance_m;
         if let Some(x) = report.row_distance_m.get_mut(row) {
@@ -355,6 +364,26 @@ fn collision_rows(
         }
     }
     ok
+}
+
+/// A present pair beyond d_i by the broad phase's bound (m): out of the QP.
+fn set_row_far(
+    ws: &mut TickWorkspace,
+    report: &mut super::io::TickReport,
+    row: usize,
+    bound_m: f64,
+) {
+    ws.problem.disable_row(row);
+    if let Some(x) = report.row_distance_m.get_mut(row) {
+        *x = bound_m;
+    }
+    if let Some(x) = report.row_present.get_mut(row) {
+        *x = true;
+    }
+    if let Some(x) = report.row_in_qp.get_mut(row) {
+        *x = false;
+    }
+    report.min_distance_m = report.min_distance_m.min(bound_m);
 }
 
 fn set_row_absent(ws: &mut TickWorkspace, report: &mut super::io::TickReport, row: usize) {
