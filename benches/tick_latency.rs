@@ -11,6 +11,9 @@
 //! - modes: hot (ticks back to back), cold (a 5 ms sleep before each tick, as in the
 //!   service), cold + interference (8 MiB of memory swept, then the 5 ms sleep: what
 //!   the HAL and gait processes do to the caches on a shared PC);
+//! - and cold + interference + rehearsal: `TickWorkspace::rehearse` after the sleep,
+//!   before the tick (what a loop that wakes a little early and warms the working set
+//!   would do; its own time is not counted);
 //! - per tick: the whole tick and its two stages, assemble (validation, kinematics,
 //!   distances, objective, bounds) and solve (the QP, integration, eq 31).
 //!
@@ -32,6 +35,9 @@ enum Mode {
     Hot,
     Cold,
     ColdSwept,
+    /// Cold + interference, then `TickWorkspace::rehearse` before the tick (as a
+    /// loop that wakes a little early and warms the working set would).
+    ColdSweptRehearsed,
 }
 
 struct Percentiles {
@@ -90,6 +96,11 @@ fn measure(
                 sweep(buffer);
                 std::thread::sleep(Duration::from_millis(5));
             }
+            Mode::ColdSweptRehearsed => {
+                sweep(buffer);
+                std::thread::sleep(Duration::from_millis(5));
+                ws.rehearse(model);
+            }
         }
         let t0 = Instant::now();
         let assembled = assemble(model, &mut ws, &i, &mut out);
@@ -144,12 +155,12 @@ fn main() {
         "tick wall time (µs), cross-legged run, 8 obstacle slots; hot {hot_ticks} ticks, cold {cold_ticks} ticks per row"
     );
     println!(
-        "{:>8} {:>4} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} | {:>6}",
+        "{:>8} {:>4} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} | {:>6} | {:>6} {:>6}",
         "obst.", "path",
         "hot50", "p99", "asm50", "slv50",
         "cold50", "p99", "asm50", "slv50",
         "swpt50", "p99", "asm50", "slv50",
-        "max hot", "cold", "swept", "clar.%"
+        "max hot", "cold", "swept", "clar.%", "reh50", "p99"
     );
     let mut p50_new_hot = Vec::new();
     for (name, obstacles) in &configs {
@@ -179,11 +190,19 @@ fn main() {
                 cold_ticks,
                 &mut buffer,
             );
+            let warmed = measure(
+                &model,
+                obstacles,
+                &inputs,
+                Mode::ColdSweptRehearsed,
+                cold_ticks,
+                &mut buffer,
+            );
             if new {
                 p50_new_hot.push(us(&hot.tick, 0.5));
             }
             println!(
-                "{:>8} {:>4} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.1} {:>6.1} {:>6.1} | {:>5.2}%",
+                "{:>8} {:>4} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} | {:>6.1} {:>6.1} {:>6.1} | {:>5.2}% | {:>6.2} {:>6.2}",
                 name,
                 if new { "new" } else { "old" },
                 us(&hot.tick, 0.5), us(&hot.tick, 0.99), us(&hot.assemble, 0.5), us(&hot.solve, 0.5),
@@ -191,6 +210,7 @@ fn main() {
                 us(&swept.tick, 0.5), us(&swept.tick, 0.99), us(&swept.assemble, 0.5), us(&swept.solve, 0.5),
                 hot.tick.max() as f64 / 1e3, cold.tick.max() as f64 / 1e3, swept.tick.max() as f64 / 1e3,
                 100.0 * hot.clarabel as f64 / hot.ticks as f64,
+                us(&warmed.tick, 0.5), us(&warmed.tick, 0.99),
             );
         }
     }

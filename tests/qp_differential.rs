@@ -172,4 +172,10 @@ fn active_set_agrees_with_clarabel_on_random_controller_qps() {
     );
     assert!(tally.warm > tally.solves / 4, "{}", tally.summary());
     assert!(exactness > 0);
+    // Clarabel may fail as a reference now and then, not as a habit.
+    assert!(
+        tally.relaxed_reference_failed * 100 <= tally.relaxed,
+        "{}",
+        tally.summary()
+    );
 }

@@ -1,8 +1,10 @@
 //! Every mutable buffer of the tick, sized once from the [`ControllerModel`].
 
-use super::setup::ControllerModel;
-use crate::collision::{CollisionVolume, PairGeometry, VolumeShape};
-use crate::model::{JointVector, KinematicsWorkspace, PointJacobian};
+use super::setup::{ControllerModel, RowKind};
+use crate::collision::{pair_geometry_to, CollisionVolume, PairGeometry, VolumeShape};
+use crate::model::{
+    forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace, PointJacobian,
+};
 use crate::qp::tasks::Twist;
 use crate::qp::{QpProblem, QpSetupError, QpSolver};
 use nalgebra::{Isometry3, Vector3};
@@ -78,6 +80,35 @@ impl TickWorkspace {
     /// The QP solver (to switch the warm start off, or read its multipliers).
     pub fn solver_mut(&mut self) -> &mut QpSolver {
         &mut self.solver
+    }
+
+    /// Brings the tick's working set into the caches shortly before a release
+    /// (issue 12, Build item 4): the kinematics and the self-pair distances at the
+    /// last target, and a re-solve of the last QP into a scratch vector. Nothing
+    /// the next tick reads is changed: the kinematics and pair buffers are
+    /// rewritten by every tick, and the same QP gives the solver the same answer
+    /// and active set back. Allocation-free on the `active_set` backend (on
+    /// `clarabel` the re-solve may reach Clarabel). Not on the tick's path: call
+    /// it on waking a little before the release time.
+    pub fn rehearse(&mut self, model: &ControllerModel) {
+        if let Some(q) = self.hold_target {
+            forward_kinematics(&model.robot, &mut self.kin, &q);
+            sole_jacobians(&model.robot, &mut self.kin);
+            for kind in &model.rows {
+                if let RowKind::SelfPair { a, b } = *kind {
+                    let (Some(sa), Some(sb)) = (model.segments.get(a), model.segments.get(b))
+                    else {
+                        continue;
+                    };
+                    let pose_a = *self.kin.pelvis_T_link(sa.link);
+                    let pose_b = *self.kin.pelvis_T_link(sb.link);
+                    let _ =
+                        pair_geometry_to(&sa.volume, &pose_a, &sb.volume, &pose_b, &mut self.pair);
+                }
+            }
+        }
+        let mut scratch = JointVector::zeros();
+        let _ = self.solver.solve(&self.problem, &mut scratch);
     }
 
     /// Forgets the hold target and the previous solution (a fresh start).

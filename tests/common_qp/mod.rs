@@ -20,7 +20,8 @@
 //! infeasible too, the answer must stay inside the bounds, and it must match
 //! Clarabel's relaxed solve (same objective up to 1e-8 relative, same x up to
 //! 1e-6 or the same strong-convexity bound). Where Clarabel itself fails at
-//! 1e-12 the 1e-10 answer is the reference (counted). Anything else fails.
+//! 1e-12 the 1e-10 answer is the reference (counted); where it fails at both on
+//! a relaxed QP, only the bounds are checked (counted). Anything else fails.
 #![allow(dead_code)]
 
 use sidestep::qp::solver::{kkt_residuals, max_violation};
@@ -92,6 +93,7 @@ pub struct Tally {
     pub worst_distance: f64,
     pub beyond_1e6_explained: u64,
     pub tight_reference_failed: u64,
+    pub relaxed_reference_failed: u64,
     pub worst_relaxed_objective_excess_rel: f64,
     pub worst_relaxed_distance: f64,
 }
@@ -138,6 +140,7 @@ impl Tally {
         self.worst_distance = self.worst_distance.max(other.worst_distance);
         self.beyond_1e6_explained += other.beyond_1e6_explained;
         self.tight_reference_failed += other.tight_reference_failed;
+        self.relaxed_reference_failed += other.relaxed_reference_failed;
         self.worst_relaxed_objective_excess_rel = self
             .worst_relaxed_objective_excess_rel
             .max(other.worst_relaxed_objective_excess_rel);
@@ -153,8 +156,8 @@ impl Tally {
              steps per solve p50 {} p99 {} max {}; worst violation {:.1e}, stationarity {:.1e}, \
              objective excess over Clarabel(1e-10) {:.1e}, distance to Clarabel(1e-12) {:.1e} \
              ({} beyond 1e-6, each within Clarabel's own strong-convexity bound); \
-             Clarabel(1e-12) failed {} times (1e-10 used); relaxed: objective excess {:.1e} (rel), \
-             distance {:.1e}",
+             Clarabel(1e-12) failed {} times (1e-10 used), on the relaxed QP at both {} times \
+             (not compared); relaxed: objective excess {:.1e} (rel), distance {:.1e}",
             self.solves,
             self.warm,
             self.stepped,
@@ -172,6 +175,7 @@ impl Tally {
             self.worst_distance,
             self.beyond_1e6_explained,
             self.tight_reference_failed,
+            self.relaxed_reference_failed,
             self.worst_relaxed_objective_excess_rel,
             self.worst_relaxed_distance,
         )
@@ -268,9 +272,15 @@ pub fn check(
             }
         }
         let mut x_ref = VarVector::zeros();
-        let reference = bench.tight.solve_relaxed_only(problem, &mut x_ref);
+        let mut reference = bench.tight.solve_relaxed_only(problem, &mut x_ref);
         if reference.status != QpStatus::Solved {
-            return Err(format!("Clarabel's relaxed solve failed: {reference:?}"));
+            tally.tight_reference_failed += 1;
+            reference = bench.loose.solve_relaxed_only(problem, &mut x_ref);
+        }
+        if reference.status != QpStatus::Solved {
+            // Clarabel cannot give a reference: the bounds check above is all.
+            tally.relaxed_reference_failed += 1;
+            return Ok(outcome);
         }
         let w = RelaxedWeights::of(problem, bench.under_test.settings());
         let (f, f_ref) = (

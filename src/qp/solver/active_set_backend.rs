@@ -19,6 +19,8 @@ pub(crate) struct ActiveSetBackend {
     relaxed: DualActiveSet,
     /// Problem row index of each live row.
     live: Vec<usize>,
+    /// Per problem row: in use this solve.
+    used: Vec<bool>,
     /// Live rows' coefficients, row-major (k × 12).
     coeffs: Vec<f64>,
     /// Live rows' right-hand sides.
@@ -35,6 +37,7 @@ impl ActiveSetBackend {
             hard: DualActiveSet::new(N_VARS, n_rows + 2 * N_VARS),
             relaxed: DualActiveSet::new(N_VARS + n_rows, 2 * n_rows + 2 * N_VARS),
             live: vec![0; n_rows],
+            used: vec![false; n_rows],
             coeffs: vec![0.0; n_rows * N_VARS],
             rhs: vec![0.0; n_rows],
             n_live: 0,
@@ -43,30 +46,51 @@ impl ActiveSetBackend {
     }
 
     /// Copies the rows in use (any nonzero coefficient, or c > 0) row-major.
+    /// Reads C column by column, in its storage order.
     fn load_rows(&mut self, problem: &QpProblem) {
-        let mut k = 0;
-        let m = problem.rows.nrows().min(problem.rows_rhs.len());
-        for i in 0..m {
-            let c = problem.rows_rhs[i];
-            let row = problem.rows.row(i);
-            if c <= 0.0 && row.iter().all(|v| *v == 0.0) {
-                continue;
-            }
-            let (Some(slot), Some(dst), Some(r)) = (
-                self.live.get_mut(k),
-                self.coeffs.get_mut(k * N_VARS..(k + 1) * N_VARS),
-                self.rhs.get_mut(k),
-            ) else {
+        let m = problem
+            .rows
+            .nrows()
+            .min(problem.rows_rhs.len())
+            .min(self.live.len());
+        let used = &mut self.used;
+        for (u, c) in used.iter_mut().zip(problem.rows_rhs.iter()).take(m) {
+            *u = *c > 0.0;
+        }
+        let data = problem.rows.as_slice();
+        let stride = problem.rows.nrows();
+        for j in 0..N_VARS {
+            let Some(column) = data.get(j * stride..j * stride + m) else {
                 break;
             };
-            *slot = i;
-            for (d, v) in dst.iter_mut().zip(row.iter()) {
-                *d = *v;
+            for (u, v) in used.iter_mut().zip(column) {
+                *u |= *v != 0.0;
             }
-            *r = c;
+        }
+        let mut k = 0;
+        for (i, _) in used.iter().enumerate().take(m).filter(|(_, u)| **u) {
+            self.live[k] = i;
+            self.rhs[k] = problem.rows_rhs[i];
+            for j in 0..N_VARS {
+                self.coeffs[k * N_VARS + j] = data.get(j * stride + i).copied().unwrap_or(0.0);
+            }
             k += 1;
         }
         self.n_live = k;
+    }
+
+    /// ‖P x + g − Σ u n‖∞ of the last hard solve over its live constraints (the
+    /// other rows are disabled: zero multiplier, always satisfied).
+    pub(crate) fn hard_stationarity(&mut self, problem: &QpProblem) -> f64 {
+        let view = ConstraintView::new(
+            &self.coeffs,
+            &self.rhs,
+            &problem.lower,
+            &problem.upper,
+            self.n_live,
+            false,
+        );
+        self.hard.stationarity(&view)
     }
 
     /// Solves the hard QP from the warm set `start` (None: cold). On Optimal, x
@@ -133,6 +157,7 @@ impl ActiveSetBackend {
                     status: DualStatus::Numerical,
                     iterations: 0,
                     warm_unchanged: false,
+                    max_violation: 0.0,
                 },
                 f64::INFINITY,
             );

@@ -279,19 +279,14 @@ impl QpSolver {
         let steps = result.iterations;
         match result.status {
             DualStatus::Optimal => {
-                let c = &self.candidate;
-                let residuals = kkt_residuals(
-                    problem,
-                    &self.p_sym,
-                    x,
-                    &c.row_multipliers,
-                    &c.lower,
-                    &c.upper,
-                );
+                // The certificate: feasibility from the solver's last scan of every
+                // constraint, stationarity recomputed from x and the multipliers
+                // (≥ 0 by construction; clamped when stored).
+                let stationarity = self.active_set.hard_stationarity(problem);
                 let stationarity_limit =
                     self.settings.warm_tol_stationarity * (1.0 + problem.gradient.amax());
-                if residuals.max_violation <= self.settings.warm_tol_feasibility
-                    && residuals.stationarity <= stationarity_limit
+                if result.max_violation <= self.settings.warm_tol_feasibility
+                    && stationarity <= stationarity_limit
                     && x.iter().all(|v| v.is_finite())
                 {
                     std::mem::swap(&mut self.accepted, &mut self.candidate);
@@ -304,8 +299,8 @@ impl QpSolver {
                         },
                         iterations: 0,
                         corrections: steps,
-                        stationarity_residual: residuals.stationarity,
-                        max_violation: residuals.max_violation,
+                        stationarity_residual: stationarity,
+                        max_violation: result.max_violation,
                     };
                 }
             }

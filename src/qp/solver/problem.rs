@@ -81,11 +81,15 @@ impl QpProblem {
         {
             return false;
         }
+        // v · 0 is 0 for a finite v and NaN otherwise: one branch-free pass over
+        // each contiguous buffer (the element iterators of nalgebra cost more
+        // than the check itself).
+        let all_finite = |values: &[f64]| values.iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0;
         let upper_finite = (0..N_VARS).all(|j| (0..=j).all(|i| self.hessian[(i, j)].is_finite()));
         upper_finite
-            && self.gradient.iter().all(|v| v.is_finite())
-            && self.rows.iter().all(|v| v.is_finite())
-            && self.rows_rhs.iter().all(|v| v.is_finite())
+            && all_finite(self.gradient.as_slice())
+            && all_finite(self.rows.as_slice())
+            && all_finite(self.rows_rhs.as_slice())
             && self
                 .lower
                 .iter()

@@ -70,6 +70,9 @@ pub(crate) struct DualResult {
     pub(crate) iterations: u32,
     /// The warm set was kept as it was and no step was needed.
     pub(crate) warm_unchanged: bool,
+    /// Optimal: the largest violation of any constraint at x (≤ `tol` for the
+    /// inactive ones; rounding for the active ones, which hold with equality).
+    pub(crate) max_violation: f64,
 }
 
 /// Tolerances and limits of one solve.
@@ -184,6 +187,7 @@ impl DualActiveSet {
             status: DualStatus::Numerical,
             iterations: 0,
             warm_unchanged: true,
+            max_violation: 0.0,
         };
         let n = self.n;
         let m = cons.len();
@@ -230,8 +234,10 @@ impl DualActiveSet {
 
         // Main phase.
         loop {
-            let Some(p) = self.most_violated(cons, m, settings.tol) else {
+            let (candidate, worst_slack) = self.most_violated(cons, m, settings.tol);
+            let Some(p) = candidate else {
                 result.status = DualStatus::Optimal;
+                result.max_violation = (-worst_slack).max(0.0);
                 return result;
             };
             result.warm_unchanged = false;
@@ -428,20 +434,23 @@ impl DualActiveSet {
         self.factor.remove(pos);
     }
 
-    /// The inactive constraint violated the most beyond `tol` (lowest index on a tie).
-    fn most_violated(&self, cons: &ConstraintView<'_>, m: usize, tol: f64) -> Option<usize> {
+    /// The inactive constraint violated the most beyond `tol` (lowest index on a
+    /// tie), and the smallest slack over every constraint, active ones included.
+    fn most_violated(&self, cons: &ConstraintView<'_>, m: usize, tol: f64) -> (Option<usize>, f64) {
         let x = &self.x[..self.n];
         let mut worst = (-tol, None);
+        let mut smallest = f64::INFINITY;
         for c in 0..m {
+            let s = cons.slack(c, x);
+            smallest = smallest.min(s);
             if self.is_active[c] {
                 continue;
             }
-            let s = cons.slack(c, x);
             if s < worst.0 {
                 worst = (s, Some(c));
             }
         }
-        worst.1
+        (worst.1, smallest)
     }
 }
 
