@@ -78,9 +78,20 @@ pub fn objective_to<const N: usize>(
             if w2 == 0.0 {
                 continue;
             }
+            // A sole's Jacobian row is nonzero only over its own leg's joints:
+            // update only the block its nonzero columns span.
             let row = jac.row(r);
-            hessian.ger(w2, &row.transpose(), &row.transpose(), 1.0);
-            gradient.axpy(-w2 * xd[r], &row.transpose(), 1.0);
+            let Some(lo) = row.iter().position(|v| *v != 0.0) else {
+                continue;
+            };
+            let hi = N - row.iter().rev().position(|v| *v != 0.0).unwrap_or(0);
+            for b in lo..hi {
+                let rb = w2 * row[b];
+                for a in lo..hi {
+                    hessian[(a, b)] += rb * row[a];
+                }
+                gradient[b] -= w2 * xd[r] * row[b];
+            }
         }
     }
     let a = weights.a_sum;
@@ -156,5 +167,51 @@ mod tests {
         let xd = cartesian_reference(&des, &Twist::zeros(), &fk, &[50.0; 6]);
         assert!((xd[0] - 5.0).abs() < 1e-12);
         assert!(xd.rows(1, 5).norm() < 1e-12);
+    }
+
+    #[test]
+    fn leg_block_jacobians_give_the_dense_objective() {
+        // Each sole's rows nonzero only over its own leg's joints (as in the tick),
+        // one row entirely zero, one with an interior zero.
+        let mut j = [SMatrix::<f64, 6, 12>::zeros(); 2];
+        for (leg, jac) in j.iter_mut().enumerate() {
+            for r in 0..6 {
+                for c in 0..6 {
+                    jac[(r, 6 * leg + c)] = ((r * 7 + c * 3 + leg) % 11) as f64 / 5.0 - 1.0;
+                }
+            }
+        }
+        j[0].row_mut(4).fill(0.0);
+        j[1][(2, 8)] = 0.0;
+        let w = [
+            Twist::repeat(0.7),
+            Twist::new(1.0, 0.05, 1.0, 1.0, 0.3, 1.0),
+        ];
+        let x = [
+            Twist::new(0.1, -0.2, 0.3, 0.0, 0.1, -0.1),
+            Twist::repeat(0.2),
+        ];
+        let bj = SVector::<f64, 12>::from_fn(|i, _| i as f64 * 0.01);
+        let weights = ObjectiveWeights {
+            w_cart: 1.3,
+            w_jnt: 0.002,
+            a_sum: 1.0,
+        };
+        let (mut p, mut g) = (SMatrix::<f64, 12, 12>::zeros(), SVector::<f64, 12>::zeros());
+        objective_to(&j, &w, &x, &bj, &weights, &mut p, &mut g);
+        let (mut p_ref, mut g_ref) = (SMatrix::<f64, 12, 12>::zeros(), SVector::<f64, 12>::zeros());
+        for leg in 0..2 {
+            for r in 0..6 {
+                let w2 = (weights.w_cart * w[leg][r]).powi(2);
+                let row = j[leg].row(r).transpose();
+                p_ref += row * row.transpose() * w2;
+                g_ref -= row * (w2 * x[leg][r]);
+            }
+        }
+        let wj2 = weights.w_jnt * weights.w_jnt;
+        p_ref += SMatrix::<f64, 12, 12>::identity() * wj2;
+        g_ref -= bj * wj2;
+        assert!((p - p_ref).amax() <= 1e-14, "{}", (p - p_ref).amax());
+        assert!((g - g_ref).amax() <= 1e-14);
     }
 }
