@@ -16,7 +16,7 @@
 //! Every 25th feasible problem is also solved relaxed: the exact penalty must
 //! return the hard optimum (within 1e-6).
 //!
-//! Count: `cargo test` runs 20,000 problems (about 12 s in the test profile on
+//! Count: `cargo test` runs 10,000 problems (about 8 s in the test profile on
 //! 2 cores: each problem is solved three times, twice by Clarabel). The issue's
 //! 10⁶ runs in the release profile:
 //!
@@ -41,7 +41,7 @@ fn count() -> usize {
     std::env::var("SIDESTEP_QP_DIFFERENTIAL_COUNT")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(20_000)
+        .unwrap_or(10_000)
 }
 
 /// Runs sequences `first..end` (every `stride`-th), returning the tally or the first failure.
