@@ -13,7 +13,7 @@ use crate::model::{
 };
 use crate::qp::bounds::JointLimitDamper;
 use crate::qp::tasks::ObjectiveWeights;
-use crate::qp::SolverSettings;
+use crate::qp::{SolverBackend, SolverSettings};
 
 /// Segment parts of a leg, in index order.
 pub const PARTS: [&str; 4] = crate::config::SEGMENT_PARTS;
@@ -84,6 +84,9 @@ pub struct ControllerModel {
     pub joint_range_margin_rad: f64,
     /// Collision rows on (the product) or off (to show the collision they prevent).
     pub avoidance_enabled: bool,
+    /// Skip the exact distance of obstacle pairs that cannot come within d_i
+    /// (on; off only to bench the path before issue 12).
+    pub broad_phase_enabled: bool,
 }
 
 /// Setup failure after validation (should not happen for a validated config).
@@ -224,13 +227,20 @@ impl ControllerModel {
                 warm_tol_feasibility: c.solver.warm_tol_feasibility,
                 warm_max_corrections: c.solver.warm_max_corrections,
                 warm_start_enabled: true,
+                backend: if c.solver.backend == "clarabel" {
+                    SolverBackend::Clarabel
+                } else {
+                    SolverBackend::ActiveSet
+                },
+                active_set_max_iter: c.solver.active_set_max_iter,
+                active_set_tol_feasibility: c.solver.active_set_tol_feasibility,
                 relaxed_weight_l1: c.solver.relaxed_weight_l1,
                 relaxed_weight_quadratic: c.solver.relaxed_weight_quadratic,
-                ..SolverSettings::default()
             },
             stance_rad,
             joint_range_margin_rad: c.service.joint_range_margin_rad,
             avoidance_enabled: true,
+            broad_phase_enabled: true,
         })
     }
 

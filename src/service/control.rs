@@ -71,6 +71,8 @@ pub struct ControlSummary {
     pub obstacle_rejects: RejectCounts,
     /// Samples received per channel (valid or not): sensors, gait, obstacles.
     pub received: [u64; 3],
+    /// Solves of the active-set backend that ended on Clarabel (expected 0).
+    pub solver_fallbacks: crate::qp::FallbackCounts,
     pub worst_compute_ns: u64,
     pub worst_wake_latency_ns: i64,
     /// The trigger the loop ran with.
@@ -210,6 +212,7 @@ impl ControlService {
                 gait_rejects: RejectCounts::default(),
                 obstacle_rejects: RejectCounts::default(),
                 received: [0; 3],
+                solver_fallbacks: Default::default(),
                 worst_compute_ns: 0,
                 worst_wake_latency_ns: 0,
                 trigger: options.trigger,
@@ -386,6 +389,7 @@ impl ControlService {
             self.obstacles.received(),
         ];
         s.targets_published = self.targets_port.sequence;
+        s.solver_fallbacks = self.ws.solver().fallbacks();
         self.summary.clone()
     }
 
@@ -485,7 +489,14 @@ impl ControlService {
             report.qp.status,
             report.qp.path != SolvePath::Failed || report.qp.iterations > 0,
         );
-        t.solver_iterations = u16::try_from(report.qp.iterations).unwrap_or(u16::MAX);
+        // Clarabel's interior-point iterations, else the active-set steps (adds and
+        // drops; 0 when the previous active set was already optimal).
+        let iterations = if report.qp.path == SolvePath::Clarabel {
+            report.qp.iterations
+        } else {
+            report.qp.corrections
+        };
+        t.solver_iterations = u16::try_from(iterations).unwrap_or(u16::MAX);
         t.obstacle_count = u32::try_from(report.obstacles_used).unwrap_or(0);
         t.min_distance_m = report.min_distance_m;
         let (mut active, mut present) = (0u64, 0u64);

@@ -323,7 +323,9 @@ fn a_pair_inside_the_security_distance_is_flagged() {
 
 #[test]
 fn the_iteration_limit_is_flagged_and_holds() {
+    // Clarabel capped at one iteration (the active-set backend falls back to it too).
     let mut rig = Rig::with(|m| {
+        m.solver.backend = crate::qp::SolverBackend::Clarabel;
         m.solver.max_iter = 1;
         m.solver.warm_start_enabled = false;
     });
