@@ -10,6 +10,7 @@ pub mod fake_hw;
 pub mod gait_node;
 pub mod input;
 pub mod pacing;
+pub mod python_env;
 
 /// Largest sequence leap the service's own receivers (fake-hw's targets, the gait
 /// node's landing updates) accept within a publisher epoch; the controller's is

@@ -1,0 +1,338 @@
+"""The MuJoCo HAL: COMAN simulated in MuJoCo, speaking the wire a robot's HAL
+speaks (``python -m sidestep_hal.mujoco_hal --prefix P --config config/coman.toml
+--scenario X [--lockstep] [--harness]``).
+
+Each 5 ms tick it publishes a ``SensorSnapshotV2`` (encoders, IMU, F/T at the
+soles, foot contact) and notifies ``<prefix>/sensors_ready``, applies the newest
+``JointTargetsV1`` to the position servos (velocity as feed-forward) and steps
+the physics 5 x 1 ms. With ``--harness`` the pelvis hangs in a soft spring-damper
+following the planned pelvis pose of the newest ``GaitReferenceV1``.
+
+Pacing:
+
+- real time (default): an absolute 5 ms schedule on CLOCK_MONOTONIC. Each
+  release applies the newest valid target, steps, judges and publishes the new
+  state, stamped with the publish moment as its source time.
+- ``--lockstep`` (with ``sidestep control --trigger sensor`` and ``sidestep gait
+  --lockstep``): publish snapshot k, wait for the target computed from k
+  (``input_sensor_sequence == k``) and for the gait's next reference (its
+  ``time_s`` one period on, which ``gait --lockstep`` publishes after the
+  controller's tick k), step, repeat. Deterministic and faster than real time.
+  At start-up the controller may swallow the first snapshots while it connects,
+  or answer one before it holds a gait reference (NO_GAIT_REFERENCE): the HAL
+  then publishes the same state again, so the run starts identically every time.
+
+It stops at ``--seconds`` of simulated time (lockstep) or wall time (real time),
+or on SIGINT/SIGTERM, and writes its log (``physics/log.py``) into ``--out``.
+"""
+
+import argparse
+import json
+import math
+import os
+import signal
+import sys
+import time
+
+import numpy as np
+
+import sidestep_hal
+from sidestep_hal import channels, msgs
+from sidestep_hal.client import monotonic_ns
+from sidestep_hal.physics import config as config_mod
+from sidestep_hal.physics import harness as harness_mod
+from sidestep_hal.physics.log import HalLog
+from sidestep_hal.physics import model as model_mod
+from sidestep_hal.physics.model import ComanModel
+from sidestep_hal.physics.sim import ComanSim
+
+#: Target faults that mean "the controller was not ready yet" at start-up.
+_NOT_READY = msgs.FAULT_FLAGS["NO_GAIT_REFERENCE"] | msgs.FAULT_FLAGS["STALE_SENSOR"]
+#: Poll period of the lockstep waits (s).
+_POLL_S = 0.00005
+
+
+class Stop:
+    """Set by SIGINT/SIGTERM (install after the HalNode: iceoryx2 sets its own first)."""
+
+    def __init__(self):
+        self.signal = 0
+        signal.signal(signal.SIGINT, self._set)
+        signal.signal(signal.SIGTERM, self._set)
+
+    def _set(self, signum, _frame):
+        self.signal = signum
+
+    def __bool__(self):
+        return self.signal != 0
+
+
+def ref_soles_world(gait, pelvis):
+    """Both planned sole poses in the world from a gait reference: [(p, q)]."""
+    return [(pelvis.p + harness_mod.quat_rotate(pelvis.q, np.array(gait.pelvis_p_sole_m[leg][:])),
+             harness_mod.quat_mul(pelvis.q, np.array(gait.pelvis_q_sole[leg][:])))
+            for leg in (0, 1)]
+
+
+class MujocoHal:
+    """Ports, simulation, log and counters of one run."""
+
+    def __init__(self, args):
+        self.args = args
+        robot = config_mod.load_robot(args.config)
+        scenario = config_mod.load_scenario(config_mod.resolve_scenario(args.scenario, args.config))
+        mesh_dir = args.mesh_dir or os.path.join(os.path.dirname(robot.path), "meshes", "coman_simple")
+        self.robot, self.scenario = robot, scenario
+        self.cm = ComanModel(robot, scenario, mesh_dir, args.servo_kp, args.servo_kd)
+        self.sim = ComanSim(self.cm, harness=args.harness)
+        self.period_s = robot.period_s
+        self.n = len(robot.joints)
+        self.node = sidestep_hal.HalNode(args.prefix, "sidestep_mujoco_hal")
+        self.sensors = self.node.snapshot_publisher(notify=True)
+        self.targets = self.node.latest(channels.JOINT_TARGETS)
+        self.gait_reader = self.node.latest(channels.GAIT_REF)
+        self.log = HalLog(robot.joints)
+        self.tracker = {}
+        self.counts = {"snapshots": 0, "targets_applied": 0, "targets_refused": 0,
+                       "targets_with_nan": 0, "startup_retries": 0, "lockstep_timeouts": 0,
+                       "gait_timeouts": 0, "lockstep_gait_mismatches": 0}
+        self.setpoint_q = np.array(robot.stance_rad)
+        self.setpoint_qdot = np.zeros(self.n)
+        self.gait = None
+        self.tick_wall_ns = []
+        # CLOCK_MONOTONIC of the first lockstep tick's start and the last one's end.
+        self.first_tick_ns = None
+        self.last_tick_ns = None
+
+    # -- wire -------------------------------------------------------------
+    def publish(self, meas, source_ns=None):
+        s = msgs.SensorSnapshotV2()
+        s.joint_count = self.n
+        s.q_rad[:self.n] = meas.q_rad.tolist()
+        s.qdot_rad_s[:self.n] = meas.qdot_rad_s.tolist()
+        s.foot_contact[:] = [msgs.CONTACT_MADE if c else msgs.CONTACT_NONE for c in meas.foot_contact]
+        s.imu_valid = 1
+        s.world_q_pelvis[:] = meas.world_q_pelvis.tolist()
+        s.pelvis_omega_rad_s[:] = meas.pelvis_omega_rad_s.tolist()
+        s.pelvis_acceleration_m_s2[:] = meas.pelvis_acceleration_m_s2.tolist()
+        s.sole_wrench_valid[:] = [1, 1]
+        for i in range(2):
+            s.sole_force_n[i][:] = meas.sole_force_n[i].tolist()
+            s.sole_torque_n_m[i][:] = meas.sole_torque_n_m[i].tolist()
+        self.counts["snapshots"] += 1
+        return self.sensors.publish(s, source_ns)
+
+    def accept(self, t):
+        """Whether a received target may be applied (counted either way)."""
+        used = list(t.q_target_rad[:self.n]) + list(t.qdot_target_rad_s[:self.n])
+        if any(math.isnan(v) for v in used):
+            self.counts["targets_with_nan"] += 1
+        if sidestep_hal.check_target(t, self.tracker, self.n) is not None:
+            self.counts["targets_refused"] += 1
+            return False
+        return True
+
+    def wait(self, reader, accept, timeout_s, stop):
+        deadline = time.monotonic() + timeout_s
+        while not stop:
+            sample = reader.latest()
+            if sample is not None and accept(sample):
+                return sample
+            if time.monotonic() >= deadline:
+                return None
+            time.sleep(_POLL_S)
+        return None
+
+    def first_gait(self, stop):
+        g = self.wait(self.gait_reader, lambda g: True, self.args.startup_timeout_s, stop)
+        if g is None:
+            raise SystemExit(f"mujoco_hal: no gait reference on {self.args.prefix}/gait_ref "
+                             f"within {self.args.startup_timeout_s} s")
+        return g
+
+    def reset(self):
+        """The robot at the first planned pose: pelvis and both soles where the
+        gait reference puts them (the legs solved for it from the stance)."""
+        pelvis = harness_mod.planned_pelvis_pose(self.gait)
+        self.sim.reset(pelvis, np.array(self.robot.stance_rad), ref_soles_world(self.gait, pelvis))
+        self.setpoint_q = np.array(self.sim.d.qpos[self.cm.qpos_adr])
+
+    # -- one tick -----------------------------------------------------------
+    def step_and_log(self, tick, meas, target, gait_now, gait_next):
+        """Logs the state of ``tick`` and steps the physics to the next one."""
+        pelvis_now = harness_mod.planned_pelvis_pose(gait_now)
+        self.log.record(tick, self.sim.time_s, gait_now, meas, self.setpoint_q, target,
+                        [p for p, _ in ref_soles_world(gait_now, pelvis_now)], pelvis_now,
+                        self.sim.harness.force_n, self.judge)
+        if target is not None and self.accept(target):
+            self.counts["targets_applied"] += 1
+            self.setpoint_q = np.array(target.q_target_rad[:self.n])
+            self.setpoint_qdot = np.array(target.qdot_target_rad_s[:self.n])
+        self.sim.set_targets(self.setpoint_q, self.setpoint_qdot)
+        self.sim.step_tick(harness_mod.planned_pelvis_pose(gait_next), self.period_s)
+        self.judge = self.sim.judge()
+
+    def run_lockstep(self, stop):
+        args = self.args
+        self.gait = self.first_gait(stop)
+        self.reset()
+        self.judge = self.sim.judge()
+        started = False
+        tick = 0
+        end_s = args.seconds if args.seconds is not None else math.inf
+        while not stop and self.sim.time_s < end_s - 1e-9:
+            wall0 = monotonic_ns()
+            meas = self.sim.measure()
+            k = self.publish(meas)
+            timeout = args.lockstep_timeout_s if started else args.startup_retry_s
+            t = self.wait(self.targets, lambda t: t.input_sensor_sequence == k, timeout, stop)
+            if t is None:
+                self.counts["lockstep_timeouts" if started else "startup_retries"] += 1
+                if started and self.counts["lockstep_timeouts"] > args.max_timeouts:
+                    raise SystemExit(f"mujoco_hal: {self.counts['lockstep_timeouts']} lockstep "
+                                     "timeouts: is `sidestep control --trigger sensor` running?")
+                continue
+            if not started and t.fault_flags & _NOT_READY:
+                # The controller ticked before it held a gait reference: let the
+                # gait answer that tick, then offer the same state again.
+                published = t.header.publish_timestamp_ns
+                self.wait(self.gait_reader, lambda g: g.header.source_timestamp_ns >= published,
+                          args.startup_retry_s, stop)
+                self.counts["startup_retries"] += 1
+                continue
+            started = True
+            # The gait's answer to this tick: its reference one period on.
+            g = self.wait(self.gait_reader, lambda g: g.time_s > self.gait.time_s + 1e-9,
+                          args.lockstep_timeout_s, stop)
+            if g is None:
+                self.counts["gait_timeouts"] += 1
+                if stop:
+                    break
+                raise SystemExit("mujoco_hal: the gait did not answer within "
+                                 f"{args.lockstep_timeout_s} s: is `sidestep gait --lockstep` running?")
+            if abs(g.time_s - (self.gait.time_s + self.period_s)) > 1e-6:
+                self.counts["lockstep_gait_mismatches"] += 1
+            if self.first_tick_ns is None:
+                self.first_tick_ns = wall0
+            self.step_and_log(tick, meas, t, self.gait, g)
+            self.gait = g
+            tick += 1
+            self.last_tick_ns = monotonic_ns()
+            self.tick_wall_ns.append(self.last_tick_ns - wall0)
+
+    def run_realtime(self, stop):
+        args = self.args
+        self.gait = self.first_gait(stop)
+        self.reset()
+        self.judge = self.sim.judge()
+        period_ns = int(round(self.period_s * 1e9))
+        start = monotonic_ns()
+        end_ns = math.inf if args.seconds is None else start + int(args.seconds * 1e9)
+        release = start + period_ns
+        tick = 0
+        self.missed_releases = 0
+        self.publish(self.sim.measure())
+        while not stop:
+            now = monotonic_ns()
+            if now >= end_ns:
+                break
+            if release > now:
+                time.sleep((release - now) * 1e-9)
+            wake = monotonic_ns()
+            late = (wake - release) // period_ns
+            if late > 0:
+                self.missed_releases += late
+            release += (max(0, late) + 1) * period_ns
+            meas = self.sim.measure()
+            t = self.targets.latest()
+            g = self.gait_reader.latest() or self.gait
+            self.step_and_log(tick, meas, t, self.gait, g)
+            self.gait = g
+            tick += 1
+            self.publish(self.sim.measure())
+            self.tick_wall_ns.append(monotonic_ns() - wake)
+
+    def finish(self, wall_s):
+        extra = {
+            "scenario": self.scenario.name,
+            "mode": "lockstep" if self.args.lockstep else "realtime",
+            "harness": bool(self.args.harness),
+            "period_s": self.period_s,
+            "sim_time_s": self.sim.time_s,
+            "model": self.cm.summary(),
+            "joints": list(self.robot.joints),
+            "counts_sim": {k: self.counts[k] for k in ("targets_refused", "targets_with_nan",
+                                                       "lockstep_gait_mismatches")},
+        }
+        walls = np.array(self.tick_wall_ns, dtype=float) * 1e-3
+        span_s = (None if self.first_tick_ns is None
+                  else (self.last_tick_ns - self.first_tick_ns) * 1e-9)
+        ticks = len(self.tick_wall_ns)
+        timing = {
+            "wall_s": wall_s,
+            "sim_time_s": self.sim.time_s,
+            # Lockstep: simulated time over the wall time from the first tick's
+            # start to the last tick's end (start-up and writing excluded).
+            "lockstep_span_s": span_s,
+            "real_time_factor": (ticks * self.period_s / span_s) if span_s else None,
+            "tick_wall_us": ({"p50": float(np.percentile(walls, 50)),
+                              "p99": float(np.percentile(walls, 99)),
+                              "max": float(np.max(walls))} if len(walls) else None),
+            "counts": self.counts,
+            "missed_releases": getattr(self, "missed_releases", 0),
+        }
+        return self.log.write(self.args.out, extra, timing)
+
+
+def parse(argv):
+    p = argparse.ArgumentParser(prog="python -m sidestep_hal.mujoco_hal",
+                                description=__doc__.split("\n\n")[0])
+    p.add_argument("--prefix", required=True, help="iceoryx2 service-name prefix")
+    p.add_argument("--config", required=True, help="robot config (config/coman.toml)")
+    p.add_argument("--scenario", required=True, help="scenario name or file (for its obstacles)")
+    p.add_argument("--mesh-dir", default=None,
+                   help="leg collision meshes (default: meshes/coman_simple beside the config)")
+    p.add_argument("--lockstep", action="store_true", help="wait for each target and gait step")
+    p.add_argument("--harness", action="store_true",
+                   help="hang the pelvis in a spring-damper following the planned pelvis pose")
+    p.add_argument("--servo-kp", type=float, default=model_mod.SERVO_KP_NM_RAD,
+                   help="servo stiffness (N m/rad); upstream's coman.yaml has 1000")
+    p.add_argument("--servo-kd", type=float, default=model_mod.SERVO_KD_NM_S_RAD,
+                   help="servo damping (N m s/rad); upstream's coman.yaml has 1")
+    p.add_argument("--seconds", type=float, default=None,
+                   help="stop after this much simulated (lockstep) or wall (real time) time")
+    p.add_argument("--out", default="out/mujoco_hal", help="directory for the log")
+    p.add_argument("--lockstep-timeout-s", type=float, default=10.0,
+                   help="lockstep: give up waiting for a target or gait step after this long")
+    p.add_argument("--startup-retry-s", type=float, default=0.3,
+                   help="lockstep: before the first target, offer the state again this often")
+    p.add_argument("--startup-timeout-s", type=float, default=30.0,
+                   help="wait this long for the first gait reference")
+    p.add_argument("--max-timeouts", type=int, default=3,
+                   help="lockstep: stop after this many target timeouts once started")
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse(argv)
+    hal = MujocoHal(args)
+    stop = Stop()
+    print(f"mujoco_hal: ready on {args.prefix} ({hal.scenario.name}, "
+          f"{'lockstep' if args.lockstep else 'real time'}, "
+          f"{'harness' if args.harness else 'free'})", file=sys.stderr, flush=True)
+    t0 = time.monotonic()
+    try:
+        (hal.run_lockstep if args.lockstep else hal.run_realtime)(stop)
+    finally:
+        summary = hal.finish(time.monotonic() - t0)
+        hal.sensors.close()
+        hal.targets.close()
+        hal.gait_reader.close()
+    print(json.dumps({"ticks": summary["ticks"], "sim_time_s": summary["sim_time_s"],
+                      "contacts": summary["contacts"],
+                      "max_landing_error_m": summary["max_landing_error_m"]}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,246 @@
+"""One simulated COMAN: state, servos, harness, sensors and the contact judge.
+
+Per 5 ms control tick: ``set_targets`` (newest JointTargetsV1), ``step_tick``
+(5 physics steps of 1 ms, the harness anchor moving from the last planned pelvis
+pose to the new one), then ``measure`` (what the snapshot publishes) and
+``judge`` (MuJoCo's collision detection on the judge geoms). Deterministic: the
+same targets and plan give bitwise the same states.
+"""
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from . import model as model_mod
+from .harness import Harness, Pose, quat_conj, quat_mul, rotation_vector
+
+#: Substeps per control tick (5 ms / 1 ms).
+SUBSTEPS = 5
+
+
+@dataclass
+class Measurement:
+    """What the HAL publishes and logs, read after a tick."""
+
+    q_rad: np.ndarray
+    qdot_rad_s: np.ndarray
+    world_q_pelvis: np.ndarray
+    pelvis_omega_rad_s: np.ndarray
+    pelvis_acceleration_m_s2: np.ndarray
+    #: [left, right] ground-on-foot force and moment about the sole, sole axes,
+    #: from the ankle F/T with the foot's weight removed
+    sole_force_n: np.ndarray
+    sole_torque_n_m: np.ndarray
+    foot_contact: list
+    world_p_pelvis_m: np.ndarray
+    #: [left, right] sole positions (m) and yaw (rad), world
+    world_p_sole_m: np.ndarray
+    world_yaw_sole_rad: np.ndarray
+
+
+@dataclass
+class JudgeResult:
+    """MuJoCo's collision detection on the judge geoms at one instant."""
+
+    #: (set, kind, geom1, geom2, body1, body2, dist_m) with dist <= 0
+    contacts: list = field(default_factory=list)
+    #: smallest distance per (set, kind) among pairs within the judge margin
+    #: (+inf when none is that close); kind is "leg_leg" or "leg_obstacle"
+    min_distance_m: dict = field(default_factory=dict)
+
+
+def _geom_class(name):
+    """("capsule" | "mesh", "leg" | "obstacle") of a judge geom name."""
+    parts = name.split(":")
+    if parts[0] == "judge":
+        return parts[1], "leg"
+    return None, "other"
+
+
+class ComanSim:
+    """The physics and judge data of one run."""
+
+    def __init__(self, cm, harness=True):
+        self.cm = cm
+        self.m = cm.physics
+        self.d = mujoco.MjData(self.m)
+        self.jm = cm.judge
+        self.jd = mujoco.MjData(self.jm)
+        self.harness = Harness(self.m, cm.free_body, cm.free_qpos, cm.free_dof, enabled=harness)
+        self.time_s = 0.0
+        self._judge_names = [self.jm.geom(i).name for i in range(self.jm.ngeom)]
+        self._judge_bodies = [self.jm.body(self.jm.geom_bodyid[i]).name for i in range(self.jm.ngeom)]
+        self._judge_keys = [(s, k) for s in model_mod.JUDGE_SETS
+                             for k in ("leg_leg", "leg_obstacle")]
+        classes = [_geom_class(n) for n in self._judge_names]
+        self._pair_key = [[((a[0] or b[0]), "leg_leg" if a[1] == b[1] == "leg" else "leg_obstacle")
+                           for b in classes] for a in classes]
+        legs = ("left", "right")
+        idx = lambda name: np.arange(cm.sensor[name].start, cm.sensor[name].stop)
+        self._ft_force_idx = np.array([idx(f"ft_force:{leg}") for leg in legs])
+        self._ft_torque_idx = np.array([idx(f"ft_torque:{leg}") for leg in legs])
+        self._imu_quat_idx, self._imu_gyro_idx, self._imu_acc_idx = (
+            idx("imu_quat"), idx("imu_gyro"), idx("imu_acc"))
+        self._sole_sites = np.array([cm.sole_site[leg] for leg in legs])
+        self._foot_geoms = [cm.foot_geom_id[leg] for leg in legs]
+        # Sensor site minus sole site, foot frame (both are fixed in the foot).
+        self._ft_minus_sole_foot = np.array([
+            self.m.site_pos[cm.ft_site[leg]] - self.m.site_pos[cm.sole_site[leg]] for leg in legs])
+        self._foot_bodies = np.array([cm.foot_body[leg] for leg in legs])
+        self._foot_mass = np.array([self.m.body_subtreemass[b] for b in self._foot_bodies])
+        self._gravity = np.array(self.m.opt.gravity)
+        self._com_minus_sole_foot = np.array([
+            self.m.body_ipos[cm.foot_body[leg]] - self.m.site_pos[cm.sole_site[leg]] for leg in legs])
+        for leg in legs:
+            b = cm.foot_body[leg]
+            if abs(self.m.body_subtreemass[b] - self.m.body_mass[b]) > 1e-9:
+                raise ValueError("the frames below the foot must carry no mass")
+            if self.m.site_bodyid[cm.ft_site[leg]] != self.m.site_bodyid[cm.sole_site[leg]]:
+                raise ValueError("the F/T and sole sites must be on the same foot body")
+        self._ff_gain = cm.servo_kd / cm.servo_kp
+        self._anchor = None
+
+    # -- state ----------------------------------------------------------
+    def reset(self, pelvis, q_rad, soles=None):
+        """Puts the pelvis at ``pelvis`` (world), at rest, the legs at ``q_rad``
+        or, given ``soles`` (world [(p, q_wxyz)] per leg), at the joint angles
+        that put the soles there (damped least squares from ``q_rad``), then
+        lowers the robot so the lower sole is on the floor."""
+        m, d, cm = self.m, self.d, self.cm
+        mujoco.mj_resetData(m, d)
+        d.qpos[cm.qpos_adr] = q_rad
+        d.qpos[cm.free_qpos:cm.free_qpos + 3] = pelvis.p
+        d.qpos[cm.free_qpos + 3:cm.free_qpos + 7] = pelvis.q
+        mujoco.mj_kinematics(m, d)
+        if soles is not None:
+            self._solve_soles(soles)
+            q_rad = np.array(d.qpos[cm.qpos_adr])
+        lowest = min(d.site_xpos[cm.sole_site[leg]][2] for leg in ("left", "right"))
+        d.qpos[cm.free_qpos + 2] -= lowest
+        d.ctrl[cm.actuator_ids] = q_rad
+        mujoco.mj_forward(m, d)
+        self._anchor = Pose(np.array(d.xpos[cm.pelvis_body]), np.array(d.xquat[cm.pelvis_body]))
+        self.time_s = 0.0
+
+    def _solve_soles(self, soles, iterations=50):
+        """Leg joint angles that put both soles at ``soles`` (world poses)."""
+        m, d, cm = self.m, self.d, self.cm
+        jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        for _ in range(iterations):
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            rows, errs = [], []
+            for leg, (p, q) in zip(("left", "right"), soles):
+                site = cm.sole_site[leg]
+                mujoco.mj_jacSite(m, d, jp, jr, site)
+                cur = np.zeros(4)
+                mujoco.mju_mat2Quat(cur, d.site_xmat[site])
+                rows += [jp[:, cm.dof_adr].copy(), jr[:, cm.dof_adr].copy()]
+                errs += [np.asarray(p) - d.site_xpos[site],
+                         rotation_vector(quat_mul(np.asarray(q), quat_conj(cur)))]
+            jac, err = np.vstack(rows), np.concatenate(errs)
+            if np.linalg.norm(err) < 1e-12:
+                break
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-10 * np.eye(12), err)
+            d.qpos[cm.qpos_adr] += dq
+
+    def set_targets(self, q_target_rad, qdot_target_rad_s):
+        """Servo set points: position, with the velocity as feed-forward
+        (tau = kp (q* - q) + kd (qdot* - qdot) = kp (ctrl - q) - kd qdot)."""
+        self.d.ctrl[self.cm.actuator_ids] = (np.asarray(q_target_rad)
+                                             + self._ff_gain * np.asarray(qdot_target_rad_s))
+
+    def step_tick(self, anchor_to, tick_s):
+        """Five 1 ms steps; the harness anchor moves linearly from the
+        previous planned pelvis pose to ``anchor_to`` over the tick."""
+        a0 = self._anchor if self._anchor is not None else anchor_to
+        v = (anchor_to.p - a0.p) / tick_s
+        rel = quat_mul(anchor_to.q, quat_conj(a0.q))
+        if rel[0] < 0:
+            rel = -rel
+        omega = rotation_vector(rel) / tick_s
+        dq = anchor_to.q if np.dot(a0.q, anchor_to.q) >= 0 else -anchor_to.q
+        for k in range(1, SUBSTEPS + 1):
+            s = k / SUBSTEPS
+            # Normalised linear interpolation: the planned pelvis turns by
+            # milliradians per tick, where it equals slerp to 1e-9.
+            q = a0.q + s * (dq - a0.q)
+            self.harness.apply(self.d, a0.p + s * (anchor_to.p - a0.p), q / np.linalg.norm(q),
+                               v, omega)
+            mujoco.mj_step(self.m, self.d)
+        # mj_step leaves positions, contacts and sensors at the state before its
+        # integration: recompute them for the state the tick ends in.
+        mujoco.mj_forward(self.m, self.d)
+        self._anchor = anchor_to
+        self.time_s += tick_s
+
+    # -- sensors ----------------------------------------------------------
+    def _foot_contacts(self):
+        """Per foot: does its box touch the floor or an obstacle (a contact
+        MuJoCo keeps, dist <= 0)?"""
+        d = self.d
+        n = d.ncon
+        if n == 0:
+            return [False, False]
+        geoms = d.contact.geom[:n]
+        touching = d.contact.dist[:n] <= 0.0
+        return [bool(np.any(touching & np.any(geoms == g, axis=1))) for g in self._foot_geoms]
+
+    def measure(self):
+        """Encoders, IMU, F/T at the soles, foot contact, and the poses logged."""
+        d, cm = self.d, self.cm
+        sd = d.sensordata
+        # MuJoCo's force/torque sensors give what the child (the foot) exerts on
+        # its parent (the leg) at the site, site (= foot) axes. Standing, that is
+        # the ground's push minus the foot's own weight: what a real ankle F/T
+        # reads. The wire's ground-on-foot convention is its negative; the moment
+        # moves from the sensor to the sole by the lever arm (foot axes).
+        forces = -sd[self._ft_force_idx]
+        torques = -sd[self._ft_torque_idx] + np.cross(self._ft_minus_sole_foot, forces)
+        # The foot's own weight below the sensor is removed (a HAL's static
+        # calibration); its inertia in motion stays in, as on the robot.
+        r_feet = d.xmat[self._foot_bodies].reshape(2, 3, 3)
+        weight_foot = np.einsum("kji,j->ki", r_feet, self._gravity) * self._foot_mass[:, None]
+        forces = forces - weight_foot
+        torques = torques - np.cross(self._com_minus_sole_foot, weight_foot)
+        soles = d.site_xpos[self._sole_sites]
+        r = d.site_xmat[self._sole_sites]
+        quat = sd[self._imu_quat_idx]
+        return Measurement(
+            q_rad=d.qpos[cm.qpos_adr],
+            qdot_rad_s=d.qvel[cm.dof_adr],
+            world_q_pelvis=quat / np.linalg.norm(quat),
+            pelvis_omega_rad_s=sd[self._imu_gyro_idx],
+            pelvis_acceleration_m_s2=sd[self._imu_acc_idx],
+            sole_force_n=forces,
+            sole_torque_n_m=torques,
+            foot_contact=self._foot_contacts(),
+            world_p_pelvis_m=np.array(d.xpos[cm.pelvis_body]),
+            world_p_sole_m=np.array(soles),
+            world_yaw_sole_rad=np.arctan2(r[:, 3], r[:, 0]),
+        )
+
+    # -- judge ----------------------------------------------------------
+    def judge(self):
+        """MuJoCo's own collision detection between the judge geoms, on the
+        current physics pose: contacts (dist <= 0) and the smallest distances."""
+        jm, jd = self.jm, self.jd
+        jd.qpos[:] = self.d.qpos
+        mujoco.mj_kinematics(jm, jd)
+        mujoco.mj_collision(jm, jd)
+        result = JudgeResult(min_distance_m=dict.fromkeys(self._judge_keys, float("inf")))
+        n = jd.ncon
+        if n == 0:
+            return result
+        dists = jd.contact.dist[:n]
+        geoms = jd.contact.geom[:n]
+        for (g1, g2), dist in zip(geoms.tolist(), dists.tolist()):
+            key = self._pair_key[g1][g2]
+            if dist < result.min_distance_m[key]:
+                result.min_distance_m[key] = dist
+            if dist <= 0.0:
+                result.contacts.append((key[0], key[1], self._judge_names[g1],
+                                        self._judge_names[g2], self._judge_bodies[g1],
+                                        self._judge_bodies[g2], dist))
+        return result
