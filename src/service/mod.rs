@@ -7,8 +7,10 @@ pub mod control;
 pub mod convert;
 pub mod demo;
 pub mod fake_hw;
+pub mod gait_lockstep;
 pub mod gait_node;
 pub mod input;
+pub mod mujoco_graph;
 pub mod pacing;
 pub mod python_env;
 

@@ -2,4 +2,5 @@
 //! needs one). Each test binary compiles its own copy and uses part of it.
 #![allow(dead_code)]
 
+pub mod mujoco;
 pub mod python;

@@ -80,9 +80,14 @@ enum Command {
         scenario: String,
         #[arg(long, default_value = DEFAULT_PREFIX)]
         prefix: String,
-        /// Keep publishing the final reference this long after the plan ends (s).
+        /// Keep publishing the final reference this long after the plan ends (s;
+        /// simulated time with --lockstep).
         #[arg(long, default_value_t = 0.5)]
         linger_s: f64,
+        /// Step once per controller tick (read from telemetry) instead of every
+        /// 5 ms: for a simulator HAL in lockstep with `control --trigger sensor`.
+        #[arg(long)]
+        lockstep: bool,
     },
     /// The kinematic plant as a HAL stand-in (and fault injector).
     FakeHw {
@@ -199,7 +204,8 @@ fn main() -> ExitCode {
             scenario,
             prefix,
             linger_s,
-        } => service_cmd::gait(&scenario, &prefix, linger_s),
+            lockstep,
+        } => service_cmd::gait(&scenario, &prefix, linger_s, lockstep),
         Command::FakeHw {
             config,
             prefix,

@@ -8,6 +8,7 @@ use sidestep::rt::{install_shutdown_handler, RtConfig};
 use sidestep::service::control::{ControlOptions, ControlService};
 use sidestep::service::demo::{run_demo, DemoOptions};
 use sidestep::service::fake_hw::{run_fake_hw, FakeHwOptions, FaultInjection};
+use sidestep::service::gait_lockstep::run_gait_lockstep;
 use sidestep::service::gait_node::run_gait;
 use sidestep::sim::Tracking;
 
@@ -77,10 +78,18 @@ pub fn control(a: ControlArgs) -> Result<(), String> {
     Ok(())
 }
 
-pub fn gait(scenario: &str, prefix: &str, linger_s: f64) -> Result<(), String> {
+pub fn gait(scenario: &str, prefix: &str, linger_s: f64, lockstep: bool) -> Result<(), String> {
     sidestep::ipc::iceoryx2_log_errors_only();
     let stop = install_shutdown_handler();
     let spec = crate::scenario_cmd::resolve_scenario(scenario)?;
+    if lockstep {
+        let s = run_gait_lockstep(&spec, prefix, linger_s, stop)?;
+        eprintln!(
+            "sidestep gait --lockstep: {} steps of {} (+{} lingering), {} references published ({} heartbeats, {} repeats), {} landing updates applied, {} refused",
+            s.steps, spec.name, s.linger_ticks, s.published, s.heartbeats, s.repeats, s.landing_updates, s.landing_rejected
+        );
+        return Ok(());
+    }
     let s = run_gait(&spec, prefix, linger_s, stop)?;
     eprintln!(
         "sidestep gait: {} ticks of {}, {} landing updates applied, {} refused",

@@ -1,0 +1,272 @@
+//! The service graph with the MuJoCo HAL instead of fake-hw: the Python HAL
+//! (`python -m sidestep_hal.mujoco_hal`), `sidestep gait`, `sidestep control`
+//! and optionally `sidestep monitor`, as child processes on one prefix. Used by
+//! `sidestep demo --hal mujoco` and by the tests, so both run the same graph.
+//!
+//! - Lockstep: `gait --lockstep`, `control --trigger sensor` with
+//!   `config/coman_lockstep.toml` (the wall-clock fault rules widened, see that
+//!   file), the HAL with `--lockstep`: deterministic, faster than real time.
+//! - Real time: the gait on its own clock, the HAL on its own 5 ms schedule, the
+//!   controller on either trigger, with `config/coman.toml`.
+//!
+//! The HAL starts first and says when it is ready; then the gait, then the
+//! controller (which waits for both before its first tick). The HAL ends the run
+//! after its simulated (lockstep) or wall (real time) seconds; the others are then
+//! stopped with SIGTERM, the monitor last (it writes its dumps on exit).
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use super::pacing::Trigger;
+use super::python_env::repo_dir;
+
+/// How to run the graph.
+#[derive(Clone, Debug)]
+pub struct MujocoGraphOptions {
+    /// The `sidestep` binary (the children are its subcommands).
+    pub exe: PathBuf,
+    /// The venv's Python with `sidestep-hal[mujoco]` installed.
+    pub python: PathBuf,
+    /// Scenario name (`config/scenarios/`) or file.
+    pub scenario: String,
+    /// Where every output goes (created).
+    pub out: PathBuf,
+    pub prefix: String,
+    pub lockstep: bool,
+    /// The pelvis in the harness (this issue); false runs free (no fall detector yet).
+    pub harness: bool,
+    /// false: the controller without collision rows (lockstep only).
+    pub avoidance: bool,
+    /// `--trigger` of the controller (lockstep needs `sensor`).
+    pub trigger: Trigger,
+    /// Simulated seconds (lockstep) or wall seconds (real time) the HAL runs.
+    pub seconds: f64,
+    /// Start `sidestep monitor` too (histograms in `out`).
+    pub monitor: bool,
+    /// Extra arguments for `sidestep control` (e.g. `--core -1 --priority 0`).
+    pub control_args: Vec<String>,
+    /// Extra arguments for the HAL (e.g. `--servo-kp 1000`).
+    pub hal_args: Vec<String>,
+    /// Give up when the HAL has not finished after this long (wall seconds).
+    pub timeout_s: f64,
+}
+
+/// What ran and how it ended.
+#[derive(Clone, Debug)]
+pub struct MujocoGraphReport {
+    pub out: PathBuf,
+    pub statuses: Vec<(&'static str, Option<i32>)>,
+    /// Wall time from the HAL's readiness to its exit (s).
+    pub wall_s: f64,
+    /// The controller config the run used.
+    pub control_config: PathBuf,
+}
+
+/// The controller config of a run: lockstep configs relax the wall-clock rules.
+pub fn control_config(lockstep: bool, avoidance: bool) -> Result<PathBuf, String> {
+    let config = repo_dir().join("config");
+    match (lockstep, avoidance) {
+        (true, true) => Ok(config.join("coman_lockstep.toml")),
+        (true, false) => Ok(config.join("coman_lockstep_no_avoidance.toml")),
+        (false, true) => Ok(config.join("coman.toml")),
+        (false, false) => Err("runs without avoidance are lockstep runs (--lockstep)".into()),
+    }
+}
+
+struct Proc {
+    name: &'static str,
+    child: Child,
+}
+
+fn spawn(name: &'static str, cmd: &mut Command) -> Result<Proc, String> {
+    let child = cmd
+        .spawn()
+        .map_err(|e| format!("cannot start {name}: {e}"))?;
+    Ok(Proc { name, child })
+}
+
+fn terminate(p: &mut Proc, grace: Duration) -> Result<ExitStatus, String> {
+    if let Some(status) = p.child.try_wait().map_err(|e| e.to_string())? {
+        return Ok(status);
+    }
+    crate::rt::send_terminate(p.child.id());
+    let start = Instant::now();
+    loop {
+        if let Some(status) = p.child.try_wait().map_err(|e| e.to_string())? {
+            return Ok(status);
+        }
+        if start.elapsed() > grace {
+            let _ = p.child.kill();
+            return p.child.wait().map_err(|e| e.to_string());
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Starts the HAL and waits for its readiness line; its stderr goes on to
+/// `out/hal_stderr.txt`.
+fn start_hal(o: &MujocoGraphOptions, stop: &AtomicBool) -> Result<Proc, String> {
+    let mut cmd = Command::new(&o.python);
+    cmd.args([
+        "-m",
+        "sidestep_hal.mujoco_hal",
+        "--prefix",
+        &o.prefix,
+        "--config",
+    ])
+    .arg(repo_dir().join("config/coman.toml"))
+    .args(["--scenario", &o.scenario, "--out"])
+    .arg(&o.out)
+    .args(["--seconds", &o.seconds.to_string()]);
+    if o.lockstep {
+        cmd.arg("--lockstep");
+    }
+    if o.harness {
+        cmd.arg("--harness");
+    }
+    cmd.args(&o.hal_args)
+        // Only the installed package may be imported: run outside the sources.
+        .current_dir(&o.out)
+        .env_remove("PYTHONPATH")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    let mut hal = spawn("the MuJoCo HAL", &mut cmd)?;
+    let stderr = hal.child.stderr.take().ok_or("no HAL stderr")?;
+    let log_path = o.out.join("hal_stderr.txt");
+    let mut log =
+        std::fs::File::create(&log_path).map_err(|e| format!("{}: {e}", log_path.display()))?;
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            let _ = writeln!(log, "{line}");
+            if line.starts_with("mujoco_hal: ready") {
+                let _ = tx.send(());
+            }
+        }
+    });
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        if rx.recv_timeout(Duration::from_millis(50)).is_ok() {
+            return Ok(hal);
+        }
+        if let Some(status) = hal.child.try_wait().map_err(|e| e.to_string())? {
+            let text = std::fs::read_to_string(&log_path).unwrap_or_default();
+            return Err(format!(
+                "the MuJoCo HAL exited ({status}) before it was ready:\n{text}"
+            ));
+        }
+        if Instant::now() > deadline || stop.load(Ordering::Relaxed) {
+            let _ = hal.child.kill();
+            let _ = hal.child.wait();
+            return Err("the MuJoCo HAL did not get ready within 120 s".into());
+        }
+    }
+}
+
+/// Runs the graph until the HAL has simulated `seconds` (or `stop`).
+pub fn run_mujoco_graph(
+    o: &MujocoGraphOptions,
+    stop: &AtomicBool,
+) -> Result<MujocoGraphReport, String> {
+    if o.lockstep && o.trigger != Trigger::Sensor {
+        return Err("lockstep needs the controller on --trigger sensor".into());
+    }
+    let config = control_config(o.lockstep, o.avoidance)?;
+    std::fs::create_dir_all(&o.out).map_err(|e| format!("{}: {e}", o.out.display()))?;
+    let out = o.out.display().to_string();
+    let mut procs = Vec::new();
+    let started = (|| -> Result<(), String> {
+        if o.monitor {
+            procs.push(spawn(
+                "sidestep monitor",
+                Command::new(&o.exe).args(["monitor", "--prefix", &o.prefix, "--out", &out]),
+            )?);
+        }
+        procs.push(start_hal(o, stop)?);
+        let linger = if o.lockstep { o.seconds + 60.0 } else { 2.0 };
+        let mut gait = Command::new(&o.exe);
+        gait.args(["gait", "--scenario", &o.scenario, "--prefix", &o.prefix])
+            .args(["--linger-s", &linger.to_string()]);
+        if o.lockstep {
+            gait.arg("--lockstep");
+        }
+        procs.push(spawn("sidestep gait", &mut gait)?);
+        let mut control = Command::new(&o.exe);
+        control
+            .args(["control", "--prefix", &o.prefix, "--config"])
+            .arg(&config)
+            .args(["--trigger", &o.trigger.to_string(), "--summary"])
+            .arg(o.out.join("control_summary.json"))
+            .args(["--connect-timeout-s", "60"])
+            .args(&o.control_args);
+        procs.push(spawn("sidestep control", &mut control)?);
+        Ok(())
+    })();
+    let t0 = Instant::now();
+    let mut failure = started.err();
+    while failure.is_none() && !stop.load(Ordering::Relaxed) {
+        let mut hal_done = false;
+        for p in procs.iter_mut() {
+            if let Some(status) = p.child.try_wait().map_err(|e| e.to_string())? {
+                if p.name == "the MuJoCo HAL" && status.success() {
+                    hal_done = true;
+                } else {
+                    failure = Some(format!("{} exited early: {status}", p.name));
+                }
+            }
+        }
+        if hal_done {
+            break;
+        }
+        if t0.elapsed().as_secs_f64() > o.timeout_s {
+            failure = Some(format!(
+                "the MuJoCo HAL was still running after {} s",
+                o.timeout_s
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let wall_s = t0.elapsed().as_secs_f64();
+    let mut statuses = Vec::new();
+    for name in [
+        "the MuJoCo HAL",
+        "sidestep control",
+        "sidestep gait",
+        "sidestep monitor",
+    ] {
+        if let Some(p) = procs.iter_mut().find(|p| p.name == name) {
+            let status = terminate(p, Duration::from_secs(10))?;
+            statuses.push((p.name, status.code()));
+        }
+    }
+    if let Some(f) = failure {
+        let hal_log = std::fs::read_to_string(o.out.join("hal_stderr.txt")).unwrap_or_default();
+        return Err(format!("{f}\nHAL stderr:\n{hal_log}"));
+    }
+    if let Some((name, code)) = statuses.iter().find(|(_, c)| *c != Some(0)) {
+        return Err(format!("{name} ended with {code:?}"));
+    }
+    Ok(MujocoGraphReport {
+        out: o.out.clone(),
+        statuses,
+        wall_s,
+        control_config: config,
+    })
+}
+
+/// The simulated time a run of `spec` needs: the plan's duration plus a margin.
+pub fn default_seconds(spec: &crate::gait::ScenarioSpec) -> Result<f64, String> {
+    let g = crate::gait::GaitGenerator::new(spec).map_err(|e| e.to_string())?;
+    Ok(g.duration_s() + 0.25)
+}
+
+/// `out/<file>` as JSON.
+pub fn read_json(out: &Path, file: &str) -> Result<serde_json::Value, String> {
+    let path = out.join(file);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}

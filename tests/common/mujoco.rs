@@ -1,0 +1,94 @@
+//! Runs the service graph with the MuJoCo HAL (`service::mujoco_graph`, the
+//! graph `sidestep demo --hal mujoco` runs) from a test: the test binary's
+//! `sidestep`, the tests' venv, a unique prefix, unpinned, no SCHED_FIFO.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use serde_json::Value;
+use sidestep::service::mujoco_graph::{read_json, run_mujoco_graph, MujocoGraphOptions};
+use sidestep::service::pacing::Trigger;
+
+use super::python::{python_env, Extras};
+
+/// One finished run's outputs.
+pub struct MujocoRun {
+    pub out: PathBuf,
+    pub hal: Value,
+    pub timing: Value,
+    pub control: Value,
+    pub wall_s: f64,
+}
+
+/// A scratch output directory for `tag`, emptied.
+pub fn out_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sidestep-mujoco-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs `scenario` for `seconds` (simulated in lockstep, wall otherwise) and
+/// reads the HAL's and the controller's summaries.
+pub fn run(
+    tag: &str,
+    scenario: &str,
+    lockstep: bool,
+    avoidance: bool,
+    trigger: Trigger,
+    seconds: f64,
+) -> MujocoRun {
+    let env = python_env(Extras::Mujoco);
+    let out = out_dir(tag);
+    let options = MujocoGraphOptions {
+        exe: PathBuf::from(env!("CARGO_BIN_EXE_sidestep")),
+        python: env.python,
+        scenario: scenario.into(),
+        out: out.clone(),
+        prefix: format!("sidestep_test_mujoco_{tag}_{}", std::process::id()),
+        lockstep,
+        harness: true,
+        avoidance,
+        trigger,
+        seconds,
+        monitor: false,
+        control_args: ["--core", "-1", "--priority", "0"]
+            .map(String::from)
+            .to_vec(),
+        hal_args: Vec::new(),
+        timeout_s: 120.0 + 30.0 * seconds,
+    };
+    let report = run_mujoco_graph(&options, &AtomicBool::new(false))
+        .unwrap_or_else(|e| panic!("{tag}: the MuJoCo graph failed: {e}"));
+    MujocoRun {
+        hal: read_json(&out, "hal_summary.json").unwrap(),
+        timing: read_json(&out, "hal_timing.json").unwrap(),
+        control: read_json(&out, "control_summary.json").unwrap(),
+        out,
+        wall_s: report.wall_s,
+    }
+}
+
+/// `v[key]` as u64, or a panic naming it.
+pub fn count(v: &Value, key: &str) -> u64 {
+    v[key]
+        .as_u64()
+        .unwrap_or_else(|| panic!("no count {key:?} in {v}"))
+}
+
+/// `v[key]` as f64, or a panic naming it.
+pub fn number(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no number {key:?} in {v}"))
+}
+
+/// Ticks with a judge contact of `set:kind` (e.g. `capsule:leg_leg`).
+pub fn contact_ticks(hal: &Value, key: &str) -> u64 {
+    count(&hal["contacts"][key], "ticks")
+}
+
+/// The file's bytes.
+pub fn bytes(dir: &Path, file: &str) -> Vec<u8> {
+    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(file).display()))
+}
