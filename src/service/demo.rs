@@ -147,3 +147,108 @@ pub fn run_demo(
         statuses,
     })
 }
+
+/// `sidestep demo --hal mujoco` options.
+#[derive(Clone, Debug)]
+pub struct MujocoDemoOptions {
+    pub scenario: String,
+    pub out: PathBuf,
+    pub prefix: String,
+    pub lockstep: bool,
+    pub avoidance: bool,
+    pub trigger: super::pacing::Trigger,
+    /// Simulated (lockstep) or wall seconds; default: the plan's duration.
+    pub seconds: Option<f64>,
+    /// Extra arguments for `sidestep control` and for the HAL.
+    pub control_args: Vec<String>,
+    pub hal_args: Vec<String>,
+}
+
+/// What the MuJoCo demo wrote.
+#[derive(Clone, Debug)]
+pub struct MujocoDemoReport {
+    pub graph: super::mujoco_graph::MujocoGraphReport,
+    pub figures: Vec<PathBuf>,
+}
+
+/// Runs the graph with the MuJoCo HAL (setting up its Python environment first:
+/// a venv under the target dir with `bindings/python[mujoco]`), then draws the
+/// MuJoCo figures against the reference and the kinematic plant.
+pub fn run_mujoco_demo(
+    options: &MujocoDemoOptions,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<MujocoDemoReport, String> {
+    use super::mujoco_graph::{default_seconds, run_mujoco_graph, MujocoGraphOptions};
+    use super::python_env::{provision, target_dir_of, Extras};
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let env = provision(&target_dir_of(&exe), Extras::Mujoco)?;
+    let spec = resolve_scenario(&options.scenario)?;
+    let seconds = match options.seconds {
+        Some(s) => s,
+        None => default_seconds(&spec)?,
+    };
+    let graph = run_mujoco_graph(
+        &MujocoGraphOptions {
+            exe,
+            python: env.python,
+            scenario: options.scenario.clone(),
+            out: options.out.clone(),
+            prefix: options.prefix.clone(),
+            lockstep: options.lockstep,
+            harness: true,
+            avoidance: options.avoidance,
+            trigger: options.trigger,
+            seconds,
+            monitor: true,
+            control_args: options.control_args.clone(),
+            hal_args: options.hal_args.clone(),
+            timeout_s: 60.0 + 20.0 * seconds,
+        },
+        stop,
+    )?;
+    let figures = kinematic_comparison(&spec, options, &graph.control_config)?;
+    Ok(MujocoDemoReport { graph, figures })
+}
+
+/// A scenario by name (config/scenarios) or file.
+fn resolve_scenario(arg: &str) -> Result<crate::gait::ScenarioSpec, String> {
+    let path = Path::new(arg);
+    if path.is_file() {
+        crate::gait::load_scenario(path)
+    } else {
+        crate::gait::load_scenario_named(&crate::gait::scenarios_dir(), arg)
+    }
+    .map_err(|e| e.to_string())
+}
+
+/// The same scenario on the kinematic plant (in process), and the figures.
+fn kinematic_comparison(
+    spec: &crate::gait::ScenarioSpec,
+    options: &MujocoDemoOptions,
+    control_config: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    use crate::scenario::{run_scenario, RunOptions};
+    let loaded =
+        crate::config::load_controller_config(control_config).map_err(|e| e.to_string())?;
+    let mut model =
+        crate::control::ControllerModel::from_config(&loaded).map_err(|e| e.to_string())?;
+    let run = run_scenario(
+        spec,
+        &mut model,
+        RunOptions {
+            avoidance: options.avoidance,
+            ..RunOptions::default()
+        },
+    )?;
+    let trace = super::mujoco_figures::HalTrace::read(&options.out)?;
+    let stem = format!(
+        "{}{}",
+        spec.name,
+        if options.avoidance {
+            ""
+        } else {
+            "_no_avoidance"
+        }
+    );
+    super::mujoco_figures::write_mujoco_figures(&options.out, &stem, &trace, &run, &run.obstacles)
+}

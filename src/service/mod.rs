@@ -10,6 +10,7 @@ pub mod fake_hw;
 pub mod gait_lockstep;
 pub mod gait_node;
 pub mod input;
+pub mod mujoco_figures;
 pub mod mujoco_graph;
 pub mod pacing;
 pub mod python_env;

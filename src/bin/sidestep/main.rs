@@ -25,6 +25,13 @@ struct Cli {
 
 const DEFAULT_PREFIX: &str = sidestep::ipc::DEFAULT_PREFIX;
 
+/// The HAL of `sidestep demo`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum DemoHal {
+    Fake,
+    Mujoco,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario end to end over real shared memory: starts monitor, fake-hw,
@@ -42,6 +49,23 @@ enum Command {
         /// Controller config (default: config/coman.toml).
         #[arg(long)]
         config: Option<PathBuf>,
+        /// The HAL: `fake` (fake-hw, the kinematic plant) or `mujoco` (the MuJoCo
+        /// HAL in Python, harness mode; its venv is set up under the target dir).
+        #[arg(long, default_value = "fake")]
+        hal: DemoHal,
+        /// MuJoCo only: lockstep (gait --lockstep, control --trigger sensor):
+        /// deterministic and faster than real time.
+        #[arg(long)]
+        lockstep: bool,
+        /// MuJoCo lockstep only: the controller without collision rows.
+        #[arg(long)]
+        no_avoidance: bool,
+        /// MuJoCo only: simulated (lockstep) or wall seconds (default: the plan's).
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// MuJoCo real time only: the controller's trigger.
+        #[arg(long, default_value = "sensor")]
+        trigger: sidestep::service::pacing::Trigger,
     },
     /// The real-time controller service.
     Control {
@@ -178,7 +202,35 @@ fn main() -> ExitCode {
             out,
             prefix,
             config,
+            hal: DemoHal::Fake,
+            lockstep: false,
+            no_avoidance: false,
+            seconds: None,
+            trigger: _,
         } => service_cmd::demo(scenario, out, prefix, config),
+        Command::Demo {
+            hal: DemoHal::Fake, ..
+        } => Err("--lockstep, --no-avoidance and --seconds are options of `--hal mujoco`".into()),
+        Command::Demo {
+            scenario,
+            out,
+            prefix,
+            config,
+            hal: DemoHal::Mujoco,
+            lockstep,
+            no_avoidance,
+            seconds,
+            trigger,
+        } => service_cmd::demo_mujoco(service_cmd::MujocoDemoArgs {
+            scenario,
+            out,
+            prefix,
+            config,
+            lockstep,
+            no_avoidance,
+            seconds,
+            trigger,
+        }),
         Command::Control {
             config,
             prefix,

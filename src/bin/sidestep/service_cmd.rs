@@ -170,6 +170,76 @@ pub fn demo(
     Ok(())
 }
 
+/// `sidestep demo --hal mujoco`.
+pub struct MujocoDemoArgs {
+    pub scenario: String,
+    pub out: PathBuf,
+    pub prefix: Option<String>,
+    pub config: Option<PathBuf>,
+    pub lockstep: bool,
+    pub no_avoidance: bool,
+    pub seconds: Option<f64>,
+    pub trigger: sidestep::service::pacing::Trigger,
+}
+
+pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), String> {
+    use sidestep::service::demo::{run_mujoco_demo, MujocoDemoOptions};
+    use sidestep::service::pacing::Trigger;
+    if a.config.is_some() {
+        return Err("--config: the MuJoCo demo uses config/coman.toml (config/coman_lockstep.toml in lockstep)".into());
+    }
+    if a.no_avoidance && !a.lockstep {
+        return Err("--no-avoidance needs --lockstep".into());
+    }
+    let stop = install_shutdown_handler();
+    let options = MujocoDemoOptions {
+        scenario: a.scenario,
+        out: a.out.clone(),
+        prefix: a
+            .prefix
+            .unwrap_or_else(|| format!("sidestep_demo_mujoco_{}", std::process::id())),
+        lockstep: a.lockstep,
+        avoidance: !a.no_avoidance,
+        trigger: if a.lockstep {
+            Trigger::Sensor
+        } else {
+            a.trigger
+        },
+        seconds: a.seconds,
+        control_args: Vec::new(),
+        hal_args: Vec::new(),
+    };
+    eprintln!(
+        "sidestep demo --hal mujoco: {} ({}, trigger {}, avoidance {}) over iceoryx2 prefix {}, writing to {}",
+        options.scenario,
+        if options.lockstep { "lockstep" } else { "real time" },
+        options.trigger,
+        if options.avoidance { "on" } else { "off" },
+        options.prefix,
+        a.out.display()
+    );
+    let report = run_mujoco_demo(&options, stop)?;
+    println!(
+        "{}",
+        sidestep::telemetry::print_latency_summary(&a.out.join(sidestep::telemetry::SUMMARY_FILE))
+    );
+    let hal = sidestep::service::mujoco_graph::read_json(&a.out, "hal_summary.json")?;
+    let timing = sidestep::service::mujoco_graph::read_json(&a.out, "hal_timing.json")?;
+    println!(
+        "MuJoCo: {} ticks, {:.2} s simulated, real-time factor {}, contacts {}, worst landing error {} m",
+        hal["ticks"],
+        hal["sim_time_s"].as_f64().unwrap_or(f64::NAN),
+        timing["real_time_factor"],
+        hal["contacts"],
+        hal["max_landing_error_m"]
+    );
+    for f in &report.figures {
+        println!("figure: {}", f.display());
+    }
+    println!("results: {}", a.out.display());
+    Ok(())
+}
+
 pub fn monitor(prefix: &str, out: &std::path::Path, dump_every_s: f64) -> Result<(), String> {
     sidestep::ipc::iceoryx2_log_errors_only();
     let stop = install_shutdown_handler();

@@ -1,0 +1,426 @@
+//! Figures of a MuJoCo HAL run: the feet from above and the hip and feet
+//! heights, each as measured in MuJoCo (solid), the gait reference (dashed) and
+//! the kinematic plant of `sidestep scenario` on the same scenario (thin), with
+//! the obstacles and the instants MuJoCo's judge reported a contact.
+//!
+//! Offline code after the run (allocates, reads the HAL's CSV, writes files).
+
+use std::collections::HashMap;
+use std::error::Error;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use crate::gait::ObstacleBox;
+use crate::scenario::ScenarioRun;
+
+/// The columns of `hal_log.csv` the figures use, by name.
+pub struct HalTrace {
+    pub time_s: Vec<f64>,
+    /// [leg][tick] = (x, y, z) of the sole: MuJoCo and the reference.
+    pub sole_m: [Vec<[f64; 3]>; 2],
+    pub ref_sole_m: [Vec<[f64; 3]>; 2],
+    pub pelvis_m: Vec<[f64; 3]>,
+    pub ref_pelvis_m: Vec<[f64; 3]>,
+    /// Ticks with a judge contact (capsule set), for the markers.
+    pub contact_ticks: Vec<usize>,
+}
+
+fn parse_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .ok_or_else(|| format!("{}: empty", path.display()))?
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    Ok((header, rows))
+}
+
+impl HalTrace {
+    /// Reads `hal_log.csv` and `hal_contacts.csv` in `dir`.
+    pub fn read(dir: &Path) -> Result<Self, String> {
+        let (header, rows) = parse_csv(&dir.join("hal_log.csv"))?;
+        let col: HashMap<&str, usize> = header
+            .iter()
+            .enumerate()
+            .map(|(i, h)| (h.as_str(), i))
+            .collect();
+        let idx = |name: &str| {
+            col.get(name)
+                .copied()
+                .ok_or_else(|| format!("hal_log.csv has no column {name}"))
+        };
+        let num = |row: &[String], i: usize| row.get(i).and_then(|v| v.parse::<f64>().ok());
+        let xyz = |prefix: &str, suffix: &str| -> Result<[usize; 3], String> {
+            Ok([
+                idx(&format!("{prefix}x_m{suffix}"))?,
+                idx(&format!("{prefix}y_m{suffix}"))?,
+                idx(&format!("{prefix}z_m{suffix}"))?,
+            ])
+        };
+        let t = idx("time_s")?;
+        let sole = [xyz("sole_", ":left")?, xyz("sole_", ":right")?];
+        let ref_sole = [xyz("ref_sole_", ":left")?, xyz("ref_sole_", ":right")?];
+        let (pelvis, ref_pelvis) = (xyz("pelvis_", "")?, xyz("ref_pelvis_", "")?);
+        let mut out = HalTrace {
+            time_s: Vec::with_capacity(rows.len()),
+            sole_m: [Vec::new(), Vec::new()],
+            ref_sole_m: [Vec::new(), Vec::new()],
+            pelvis_m: Vec::new(),
+            ref_pelvis_m: Vec::new(),
+            contact_ticks: Vec::new(),
+        };
+        let get3 = |row: &[String], c: [usize; 3]| -> Option<[f64; 3]> {
+            Some([num(row, c[0])?, num(row, c[1])?, num(row, c[2])?])
+        };
+        for row in &rows {
+            let (Some(time), Some(l), Some(r), Some(rl), Some(rr), Some(p), Some(rp)) = (
+                num(row, t),
+                get3(row, sole[0]),
+                get3(row, sole[1]),
+                get3(row, ref_sole[0]),
+                get3(row, ref_sole[1]),
+                get3(row, pelvis),
+                get3(row, ref_pelvis),
+            ) else {
+                continue;
+            };
+            out.time_s.push(time);
+            out.sole_m[0].push(l);
+            out.sole_m[1].push(r);
+            out.ref_sole_m[0].push(rl);
+            out.ref_sole_m[1].push(rr);
+            out.pelvis_m.push(p);
+            out.ref_pelvis_m.push(rp);
+        }
+        if let Ok((_, contacts)) = parse_csv(&dir.join("hal_contacts.csv")) {
+            let mut ticks: Vec<usize> = contacts
+                .iter()
+                .filter(|r| r.get(2).is_some_and(|s| s == "capsule"))
+                .filter_map(|r| r.first().and_then(|t| t.parse().ok()))
+                .collect();
+            ticks.dedup();
+            out.contact_ticks = ticks;
+        }
+        Ok(out)
+    }
+}
+
+const LEG_COLOURS: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
+const KINEMATIC: RGBColor = RGBColor(120, 120, 120);
+const CONTACT: RGBColor = RGBColor(255, 127, 14);
+
+fn fonts_ok() -> bool {
+    FontDesc::new(FontFamily::SansSerif, 14.0, FontStyle::Normal)
+        .box_size("Ag 0.1")
+        .is_ok_and(|(w, h)| w > 0 && h > 0)
+}
+
+fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > hi {
+        return 0.0..1.0;
+    }
+    (lo - pad)..(hi + pad)
+}
+
+fn draw_top<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &HalTrace,
+    kin: &ScenarioRun,
+    obstacles: &[ObstacleBox],
+    title: &str,
+    text: bool,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let pts = || h.sole_m.iter().chain(h.ref_sole_m.iter()).flatten();
+    let xr = range(pts().map(|p| p[0]), 0.1);
+    let yr = range(pts().map(|p| p[1]), 0.08);
+    let mut b = ChartBuilder::on(root);
+    b.margin(15);
+    if text {
+        b.caption(title, ("sans-serif", 22))
+            .x_label_area_size(40)
+            .y_label_area_size(60);
+    }
+    let mut chart = b.build_cartesian_2d(xr, yr)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.light_line_style(WHITE);
+    if text {
+        mesh.x_desc("x (m)").y_desc("y (m)");
+    } else {
+        mesh.disable_x_axis().disable_y_axis();
+    }
+    mesh.draw()?;
+    for o in obstacles {
+        let c: Vec<(f64, f64)> = o.footprint_world().iter().map(|p| (p.x, p.y)).collect();
+        chart.draw_series(std::iter::once(Polygon::new(
+            c,
+            RGBColor(200, 200, 200).filled(),
+        )))?;
+    }
+    for leg in 0..2 {
+        let colour = LEG_COLOURS[leg];
+        let kin_path: Vec<(f64, f64)> = kin
+            .records
+            .iter()
+            .map(|r| (r.sole_m[leg][0], r.sole_m[leg][1]))
+            .collect();
+        let kin_series = chart.draw_series(std::iter::once(PathElement::new(
+            kin_path,
+            KINEMATIC.stroke_width(1),
+        )))?;
+        if leg == 0 {
+            kin_series
+                .label("kinematic plant")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], KINEMATIC));
+        }
+        let reference: Vec<(f64, f64)> = h.ref_sole_m[leg].iter().map(|p| (p[0], p[1])).collect();
+        chart
+            .draw_series(std::iter::once(DashedPathElement::new(
+                reference,
+                6,
+                4,
+                colour.stroke_width(1),
+            )))?
+            .label(["left reference", "right reference"][leg])
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        let measured: Vec<(f64, f64)> = h.sole_m[leg].iter().map(|p| (p[0], p[1])).collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                measured,
+                colour.stroke_width(3),
+            )))?
+            .label(["left, MuJoCo", "right, MuJoCo"][leg])
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+            });
+    }
+    let marks = h.contact_ticks.iter().filter_map(|&k| {
+        let l = h.sole_m[0].get(k)?;
+        let r = h.sole_m[1].get(k)?;
+        Some([(l[0], l[1]), (r[0], r[1])])
+    });
+    chart.draw_series(
+        marks
+            .flatten()
+            .map(|p| Cross::new(p, 4, CONTACT.stroke_width(2))),
+    )?;
+    if text {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// One height: MuJoCo, reference and kinematic plant (time, z), and its colour.
+type Series = (Vec<(f64, f64)>, Vec<(f64, f64)>, Vec<(f64, f64)>, RGBColor);
+
+fn draw_heights<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &HalTrace,
+    kin: &ScenarioRun,
+    title: &str,
+    text: bool,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let (upper, lower) = root.split_vertically(root.dim_in_pixel().1 / 2);
+    let t_end = h.time_s.last().copied().unwrap_or(1.0);
+    let panels: [(&DrawingArea<DB, Shift>, &str); 2] = [
+        (&upper, "hip (pelvis) height (m)"),
+        (&lower, "sole height (m)"),
+    ];
+    for (panel, (area, label)) in panels.into_iter().enumerate() {
+        let values: Vec<f64> = if panel == 0 {
+            h.pelvis_m
+                .iter()
+                .chain(&h.ref_pelvis_m)
+                .map(|p| p[2])
+                .collect()
+        } else {
+            h.sole_m
+                .iter()
+                .chain(&h.ref_sole_m)
+                .flatten()
+                .map(|p| p[2])
+                .collect()
+        };
+        let yr = range(values.into_iter(), 0.01);
+        let mut b = ChartBuilder::on(area);
+        b.margin(12);
+        if text {
+            if panel == 0 {
+                b.caption(title, ("sans-serif", 22));
+            }
+            b.x_label_area_size(35).y_label_area_size(70);
+        }
+        let mut chart = b.build_cartesian_2d(0.0..t_end, yr)?;
+        let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(WHITE);
+        if text {
+            mesh.x_desc("time (s)").y_desc(label);
+        } else {
+            mesh.disable_x_axis().disable_y_axis();
+        }
+        mesh.draw()?;
+        let series: Vec<Series> = if panel == 0 {
+            vec![(
+                h.time_s
+                    .iter()
+                    .zip(&h.pelvis_m)
+                    .map(|(t, p)| (*t, p[2]))
+                    .collect(),
+                h.time_s
+                    .iter()
+                    .zip(&h.ref_pelvis_m)
+                    .map(|(t, p)| (*t, p[2]))
+                    .collect(),
+                kin.records
+                    .iter()
+                    .map(|r| (r.time_s, r.pelvis_m[2]))
+                    .collect(),
+                BLACK,
+            )]
+        } else {
+            (0..2)
+                .map(|leg| {
+                    (
+                        h.time_s
+                            .iter()
+                            .zip(&h.sole_m[leg])
+                            .map(|(t, p)| (*t, p[2]))
+                            .collect(),
+                        h.time_s
+                            .iter()
+                            .zip(&h.ref_sole_m[leg])
+                            .map(|(t, p)| (*t, p[2]))
+                            .collect(),
+                        kin.records
+                            .iter()
+                            .map(|r| (r.time_s, r.sole_m[leg][2]))
+                            .collect(),
+                        LEG_COLOURS[leg],
+                    )
+                })
+                .collect()
+        };
+        for (i, (measured, reference, kinematic, colour)) in series.into_iter().enumerate() {
+            let name = if panel == 0 {
+                "hip"
+            } else {
+                ["left", "right"][i]
+            };
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    kinematic,
+                    KINEMATIC.stroke_width(1),
+                )))?
+                .label(format!("{name}, kinematic plant"))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], KINEMATIC));
+            chart
+                .draw_series(std::iter::once(DashedPathElement::new(
+                    reference,
+                    6,
+                    4,
+                    colour.stroke_width(1),
+                )))?
+                .label(format!("{name}, reference"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    measured,
+                    colour.stroke_width(2),
+                )))?
+                .label(format!("{name}, MuJoCo"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+        if text {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
+        }
+    }
+    Ok(())
+}
+
+/// One of the two figures on any backend.
+#[allow(clippy::too_many_arguments)]
+fn draw_any<DB: DrawingBackend>(
+    top: bool,
+    root: &DrawingArea<DB, Shift>,
+    hal: &HalTrace,
+    kinematic: &ScenarioRun,
+    obstacles: &[ObstacleBox],
+    stem: &str,
+    text: bool,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    if top {
+        let title = format!("{stem}: feet from above (MuJoCo, reference, kinematic plant)");
+        draw_top(root, hal, kinematic, obstacles, &title, text)?;
+    } else {
+        let title = format!("{stem}: heights (MuJoCo, reference, kinematic plant)");
+        draw_heights(root, hal, kinematic, &title, text)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Writes `<stem>_mujoco_top` and `<stem>_mujoco_heights` (SVG and PNG) into `dir`.
+pub fn write_mujoco_figures(
+    dir: &Path,
+    stem: &str,
+    hal: &HalTrace,
+    kinematic: &ScenarioRun,
+    obstacles: &[ObstacleBox],
+) -> Result<Vec<PathBuf>, String> {
+    let text = fonts_ok();
+    let mut written = Vec::new();
+    for (top, suffix, size) in [
+        (true, "mujoco_top", (1500, 700)),
+        (false, "mujoco_heights", (1400, 900)),
+    ] {
+        let svg_path = dir.join(format!("{stem}_{suffix}.svg"));
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+            draw_any(top, &root, hal, kinematic, obstacles, stem, text)
+                .map_err(|e| format!("{}: {e}", svg_path.display()))?;
+        }
+        std::fs::write(&svg_path, svg).map_err(|e| format!("{}: {e}", svg_path.display()))?;
+        written.push(svg_path);
+        let png_path = dir.join(format!("{stem}_{suffix}.png"));
+        {
+            let root = BitMapBackend::new(&png_path, size).into_drawing_area();
+            draw_any(top, &root, hal, kinematic, obstacles, stem, text)
+                .map_err(|e| format!("{}: {e}", png_path.display()))?;
+        }
+        written.push(png_path);
+    }
+    Ok(written)
+}
