@@ -103,6 +103,8 @@ class MujocoHal:
         # CLOCK_MONOTONIC of the first lockstep tick's start and the last one's end.
         self.first_tick_ns = None
         self.last_tick_ns = None
+        # Per lockstep tick: the HAL's own work (log, servos, physics, judge), ns.
+        self.busy_ns = []
 
     # -- wire -------------------------------------------------------------
     def publish(self, meas, source_ns=None):
@@ -214,7 +216,9 @@ class MujocoHal:
                 self.counts["lockstep_gait_mismatches"] += 1
             if self.first_tick_ns is None:
                 self.first_tick_ns = wall0
+            busy0 = monotonic_ns()
             self.step_and_log(tick, meas, t, self.gait, g)
+            self.busy_ns.append(monotonic_ns() - busy0)
             self.gait = g
             tick += 1
             self.last_tick_ns = monotonic_ns()
@@ -265,6 +269,7 @@ class MujocoHal:
                                                        "lockstep_gait_mismatches")},
         }
         walls = np.array(self.tick_wall_ns, dtype=float) * 1e-3
+        busy = np.array(self.busy_ns, dtype=float) * 1e-3
         span_s = (None if self.first_tick_ns is None
                   else (self.last_tick_ns - self.first_tick_ns) * 1e-9)
         ticks = len(self.tick_wall_ns)
@@ -278,6 +283,8 @@ class MujocoHal:
             "tick_wall_us": ({"p50": float(np.percentile(walls, 50)),
                               "p99": float(np.percentile(walls, 99)),
                               "max": float(np.max(walls))} if len(walls) else None),
+            "step_log_judge_us": ({"p50": float(np.percentile(busy, 50)),
+                                   "p99": float(np.percentile(busy, 99))} if len(busy) else None),
             "counts": self.counts,
             "missed_releases": getattr(self, "missed_releases", 0),
         }

@@ -8,6 +8,7 @@ sole's world pose and both soles in the pelvis frame, so
 ``world_T_pelvis = world_T_support_sole * inverse(pelvis_T_support_sole)``.
 """
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -18,6 +19,10 @@ import numpy as np
 #: the damping is critical for the whole mass (2 sqrt(k m) ~ 800 N s/m).
 K_LINEAR_N_M = 5000.0
 D_LINEAR_N_S_M = 800.0
+#: Vertical stiffness (N/m): softer, because the controller may raise the hip
+#: above the plan on purpose (support z relaxed, overstepping: +22 mm on the
+#: kinematic plant), which a stiff spring would fight through the stance leg.
+K_VERTICAL_N_M = 1000.0
 #: Rotational stiffness (N m/rad) and damping (N m s/rad): stiffer, so the pelvis
 #: stays level within a few mrad when the stance hip's servo gives under the
 #: upper body's weight (at 500 N m/rad the pelvis rolled 23 mrad in single
@@ -57,17 +62,6 @@ def rotation_vector(q):
     return out
 
 
-def slerp(a, b, s):
-    """Interpolates two unit quaternions (s in [0, 1])."""
-    if np.dot(a, b) < 0:
-        b = -np.asarray(b)
-    rel = quat_mul(quat_conj(a), b)
-    v = rotation_vector(rel) * s
-    step = np.zeros(4)
-    mujoco.mju_axisAngle2Quat(step, v / (np.linalg.norm(v) or 1.0), np.linalg.norm(v))
-    return quat_mul(a, step)
-
-
 def planned_pelvis_pose(gait):
     """``world_T_pelvis`` from a ``GaitReferenceV1``."""
     leg = int(gait.support_leg)
@@ -85,13 +79,12 @@ class Harness:
     """Applies the spring-damper wrench to the floating base each physics step.
 
     The free joint's body (``base_link``) is the pelvis frame (the URDF welds
-    ``Waist`` to it at the origin) and carries no mass, so its ``xfrc_applied``
-    acts at the pelvis origin, where the spring is attached.
+    ``Waist`` to it at the origin; the compiler fuses them, with the locked upper
+    body). The spring acts at the pelvis origin; ``xfrc_applied`` acts at the
+    body's centre of mass, so the force's moment about it is added.
     """
 
     def __init__(self, model, free_body, free_qpos, free_dof, enabled=True):
-        if np.any(np.abs(model.body_ipos[free_body]) > 1e-12):
-            raise ValueError("the free joint's body must have its inertial frame at its origin")
         self.body = free_body
         self.qpos = free_qpos
         self.dof = free_dof
@@ -100,20 +93,41 @@ class Harness:
         self.torque_nm = np.zeros(3)
 
     def apply(self, data, anchor_p, anchor_q, anchor_velocity_m_s, anchor_omega_rad_s):
-        """Sets ``xfrc_applied`` from the anchor pose and twist (world)."""
+        """Sets ``xfrc_applied`` from the anchor pose and twist (world).
+
+        Plain float arithmetic: this runs at 1 kHz in Python, where small numpy
+        calls cost more than the maths."""
         if not self.enabled:
             return
-        qp, qv = data.qpos, data.qvel
-        p = qp[self.qpos:self.qpos + 3]
-        q = qp[self.qpos + 3:self.qpos + 7]
-        v = qv[self.dof:self.dof + 3]
-        # The free joint's angular velocity is in the body frame.
-        omega = quat_rotate(q, qv[self.dof + 3:self.dof + 6])
-        err = quat_mul(anchor_q, quat_conj(q))
-        if err[0] < 0:
-            err = -err
-        self.force_n = K_LINEAR_N_M * (anchor_p - p) + D_LINEAR_N_S_M * (anchor_velocity_m_s - v)
-        self.torque_nm = (K_ANGULAR_NM_RAD * rotation_vector(err)
-                          + D_ANGULAR_NM_S_RAD * (anchor_omega_rad_s - omega))
-        data.xfrc_applied[self.body, :3] = self.force_n
-        data.xfrc_applied[self.body, 3:] = self.torque_nm
+        px, py, pz, qw, qx, qy, qz = data.qpos[self.qpos:self.qpos + 7].tolist()
+        vx, vy, vz, lx, ly, lz = data.qvel[self.dof:self.dof + 6].tolist()
+        # The free joint's angular velocity is in the body frame: rotate it to
+        # world axes (v + 2 w (u x v) + 2 u x (u x v), u = (qx, qy, qz)).
+        cx, cy, cz = qy * lz - qz * ly, qz * lx - qx * lz, qx * ly - qy * lx
+        ox = lx + 2.0 * (qw * cx + qy * cz - qz * cy)
+        oy = ly + 2.0 * (qw * cy + qz * cx - qx * cz)
+        oz = lz + 2.0 * (qw * cz + qx * cy - qy * cx)
+        # Orientation error anchor * conj(q), as a rotation vector.
+        aw, ax, ay, az = (float(x) for x in anchor_q)
+        ew = aw * qw + ax * qx + ay * qy + az * qz
+        ex = -aw * qx + ax * qw - ay * qz + az * qy
+        ey = -aw * qy + ax * qz + ay * qw - az * qx
+        ez = -aw * qz - ax * qy + ay * qx + az * qw
+        if ew < 0.0:
+            ew, ex, ey, ez = -ew, -ex, -ey, -ez
+        sin_half = math.sqrt(ex * ex + ey * ey + ez * ez)
+        scale = 2.0 * math.atan2(sin_half, ew) / sin_half if sin_half > 1e-12 else 2.0
+        ap, av, aom = anchor_p, anchor_velocity_m_s, anchor_omega_rad_s
+        f = [K_LINEAR_N_M * (float(ap[0]) - px) + D_LINEAR_N_S_M * (float(av[0]) - vx),
+             K_LINEAR_N_M * (float(ap[1]) - py) + D_LINEAR_N_S_M * (float(av[1]) - vy),
+             K_VERTICAL_N_M * (float(ap[2]) - pz) + D_LINEAR_N_S_M * (float(av[2]) - vz)]
+        t = [K_ANGULAR_NM_RAD * scale * ex + D_ANGULAR_NM_S_RAD * (float(aom[0]) - ox),
+             K_ANGULAR_NM_RAD * scale * ey + D_ANGULAR_NM_S_RAD * (float(aom[1]) - oy),
+             K_ANGULAR_NM_RAD * scale * ez + D_ANGULAR_NM_S_RAD * (float(aom[2]) - oz)]
+        # xfrc_applied acts at the centre of mass: add the force's moment about it.
+        cmx, cmy, cmz = data.xipos[self.body].tolist()
+        rx, ry, rz = px - cmx, py - cmy, pz - cmz
+        wrench = f + [t[0] + ry * f[2] - rz * f[1], t[1] + rz * f[0] - rx * f[2],
+                      t[2] + rx * f[1] - ry * f[0]]
+        data.xfrc_applied[self.body] = wrench
+        self.force_n, self.torque_nm = f, t

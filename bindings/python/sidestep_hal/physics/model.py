@@ -4,15 +4,17 @@ Two compiled models share one body tree:
 
 - the **physics** model: every link's inertia from the URDF, the waist and arm
   joints locked at home (the URDF zero posture), a free joint on the pelvis, the
-  floor, the paper's 0.14 x 0.09 m foot boxes as the only geoms that touch
-  anything (floor, obstacles, each other), 1 kHz physics, joint damping and
-  armature, a position servo per leg joint, an IMU and an F/T sensor per ankle;
+  floor, the paper's 0.14 x 0.09 m foot boxes standing on it (and touching each
+  other), the obstacles touching the legs through the controller's volumes,
+  1 kHz physics, joint damping and armature, a position servo per leg joint, an
+  IMU and an F/T sensor per ankle;
 - the **judge** model: the same bodies with only the judge geoms enabled: the
   controller's volumes (capsules; the foot's swept-sphere box as one box plus
   four edge capsules, which is exactly the same solid) and, separately, the URDF's
   simplified leg meshes and foot collision boxes. It runs MuJoCo's own collision
-  detection on the physics model's poses and never pushes anything: the leg
-  geoms report, they do not collide.
+  detection on the physics model's poses and never pushes anything. Leg volumes
+  do not push each other (a run without avoidance shows how deep the legs would
+  go, as the kinematic runs do); the feet's boxes do.
 
 Numbers and where they come from are the module constants below.
 """
@@ -70,10 +72,11 @@ LOCKED_JOINT_PREFIXES = ("Waist", "RSh", "LSh", "RElb", "LElb", "RFore", "LFore"
 MESH_LINKS = ("RThighUpLeg", "RThighLowLeg", "RLowLeg", "RFootmot",
               "LThighUpLeg", "LThighLowLeg", "LLowLeg", "LFootmot")
 
-# Collision bits. Physics: bit 0 (floor, obstacles, foot boxes). Judge: the
+# Collision bits. Physics: bit 0 floor and foot boxes, bit 1 obstacles and the
+# capsule set's leg volumes (see _split_collision_masks). Judge: the
 # capsule set's left leg, right leg and obstacles on bits 1..3, the mesh set's on
 # bits 4..6: each leg meets the other leg and the obstacles of its own set only.
-_PHYS = 1
+_PHYS, _PHYS_OBSTACLE = 1, 2
 _CAP_L, _CAP_R, _CAP_OBS = 2, 4, 8
 _MESH_L, _MESH_R, _MESH_OBS = 16, 32, 64
 JUDGE_SETS = ("capsule", "mesh")
@@ -160,6 +163,10 @@ class ComanModel:
         self._add_sensors(spec, frames)
         self._add_servos(spec)
         self.spec = spec
+        # Fuse the bodies welded together (locked arms and waist, the URDF's fixed
+        # frames) into one body each: 68 bodies become 14, the physics is the same
+        # and a step is cheaper. Their frames were read above, unfused.
+        spec.compiler.fusestatic = True
         self.physics = spec.compile()
         self.judge = spec.compile()
         self._split_collision_masks()
@@ -292,15 +299,25 @@ class ComanModel:
             a.forcerange = [-SERVO_TORQUE_LIMIT_NM, SERVO_TORQUE_LIMIT_NM]
 
     def _split_collision_masks(self):
-        """Physics: only bit 0 geoms collide. Judge: only the judge geoms, each
-        leg against the other leg and the obstacles of its own set."""
+        """Physics: the foot boxes touch the floor and each other (bit 0); the
+        obstacles touch the capsule set's leg volumes (bit 1), so a leg meets an
+        obstacle with exactly the volume the controller keeps clear (a sharp foot
+        box would catch the bar first); leg volumes never push each other.
+        Judge: only the judge geoms, each leg against the other leg and the
+        obstacles of its own set, with their reporting margins."""
         for model, role in ((self.physics, "physics"), (self.judge, "judge")):
             for gid in range(model.ngeom):
                 name = model.geom(gid).name
                 contype, conaffinity = 0, 0
                 if role == "physics":
-                    if name == "floor" or name.startswith(("foot_box:", "obstacle:physics:")):
+                    if name == "floor" or name.startswith("foot_box:"):
                         contype, conaffinity = _PHYS, _PHYS
+                    elif name.startswith("obstacle:physics:"):
+                        contype, conaffinity = _PHYS_OBSTACLE, _PHYS_OBSTACLE
+                    elif name.startswith("judge:capsule:"):
+                        contype = _PHYS_OBSTACLE
+                    # Only the judge reports near pairs; physics contacts start at 0.
+                    model.geom_margin[gid] = 0.0
                 else:
                     if name.startswith("judge:capsule:left"):
                         contype, conaffinity = _CAP_L, _CAP_R | _CAP_OBS
@@ -326,8 +343,10 @@ class ComanModel:
             raise ValueError(f"expected one free joint, found {len(free)}")
         self.free_qpos = m.jnt_qposadr[free[0]]
         self.free_dof = m.jnt_dofadr[free[0]]
-        self.pelvis_body = m.body("Waist").id
         self.free_body = m.jnt_bodyid[free[0]]
+        # The pelvis (Waist) is welded to the free joint's body at its origin and
+        # fused into it.
+        self.pelvis_body = self.free_body
         self.foot_body = {leg: m.body(b).id for leg, b in (("left", "LFoot"), ("right", "RFoot"))}
         self.sole_site = {leg: m.site(f"sole:{leg}").id for leg in ("left", "right")}
         self.ft_site = {leg: m.site(f"ft:{leg}").id for leg in ("left", "right")}

@@ -17,6 +17,7 @@ from .harness import Harness, Pose, quat_conj, quat_mul, rotation_vector
 
 #: Substeps per control tick (5 ms / 1 ms).
 SUBSTEPS = 5
+INTERPOLATE = True
 
 
 @dataclass
@@ -99,6 +100,8 @@ class ComanSim:
             if self.m.site_bodyid[cm.ft_site[leg]] != self.m.site_bodyid[cm.sole_site[leg]]:
                 raise ValueError("the F/T and sole sites must be on the same foot body")
         self._ff_gain = cm.servo_kd / cm.servo_kp
+        self._sp_from = self._sp_to = None
+        self._ff = None
         self._anchor = None
 
     # -- state ----------------------------------------------------------
@@ -146,10 +149,16 @@ class ComanSim:
             d.qpos[cm.qpos_adr] += dq
 
     def set_targets(self, q_target_rad, qdot_target_rad_s):
-        """Servo set points: position, with the velocity as feed-forward
-        (tau = kp (q* - q) + kd (qdot* - qdot) = kp (ctrl - q) - kd qdot)."""
-        self.d.ctrl[self.cm.actuator_ids] = (np.asarray(q_target_rad)
-                                             + self._ff_gain * np.asarray(qdot_target_rad_s))
+        """Servo set points for the next tick: position, with the velocity as
+        feed-forward (tau = kp (q_sp - q) + kd (qdot* - qdot), i.e. ctrl =
+        q_sp + kd/kp qdot*). With ``INTERPOLATE`` the position set point moves
+        linearly from the previous target to this one over the tick, as a drive
+        in cyclic synchronous position mode interpolates; otherwise it jumps."""
+        self._sp_from = self._sp_to if self._sp_to is not None else np.asarray(q_target_rad, float)
+        self._sp_to = np.asarray(q_target_rad, dtype=float)
+        self._ff = self._ff_gain * np.asarray(qdot_target_rad_s, dtype=float)
+        if not INTERPOLATE:
+            self._sp_from = self._sp_to
 
     def step_tick(self, anchor_to, tick_s):
         """Five 1 ms steps; the harness anchor moves linearly from the
@@ -168,6 +177,9 @@ class ComanSim:
             q = a0.q + s * (dq - a0.q)
             self.harness.apply(self.d, a0.p + s * (anchor_to.p - a0.p), q / np.linalg.norm(q),
                                v, omega)
+            if self._sp_to is not None:
+                self.d.ctrl[self.cm.actuator_ids] = (self._sp_from + s * (self._sp_to - self._sp_from)
+                                                     + self._ff)
             mujoco.mj_step(self.m, self.d)
         # mj_step leaves positions, contacts and sensors at the state before its
         # integration: recompute them for the state the tick ends in.
