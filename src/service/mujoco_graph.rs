@@ -11,14 +11,16 @@
 //!
 //! The HAL starts first and says when it is ready; then the gait, then the
 //! controller (which waits for both before its first tick). The HAL ends the run
-//! after its simulated (lockstep) or wall (real time) seconds; the others are then
-//! stopped with SIGTERM, the monitor last (it writes its dumps on exit).
+//! after its simulated (lockstep) or wall (real time) seconds and says so; the
+//! controller and the gait are then stopped with SIGTERM (before the last
+//! snapshot goes stale, so no hold ticks pad the histograms), the HAL writes its
+//! log and exits, the monitor is stopped last (it writes its dumps on exit).
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
 use super::pacing::Trigger;
@@ -60,7 +62,7 @@ pub struct MujocoGraphOptions {
 pub struct MujocoGraphReport {
     pub out: PathBuf,
     pub statuses: Vec<(&'static str, Option<i32>)>,
-    /// Wall time from the HAL's readiness to its exit (s).
+    /// Wall time from the controller's start to the end of the simulation (s).
     pub wall_s: f64,
     /// The controller config the run used.
     pub control_config: PathBuf,
@@ -108,8 +110,12 @@ fn terminate(p: &mut Proc, grace: Duration) -> Result<ExitStatus, String> {
 }
 
 /// Starts the HAL and waits for its readiness line; its stderr goes on to
-/// `out/hal_stderr.txt`.
-fn start_hal(o: &MujocoGraphOptions, stop: &AtomicBool) -> Result<Proc, String> {
+/// `out/hal_stderr.txt`, and `finished` is set when it says the simulation ended.
+fn start_hal(
+    o: &MujocoGraphOptions,
+    stop: &AtomicBool,
+    finished: Arc<AtomicBool>,
+) -> Result<Proc, String> {
     let mut cmd = Command::new(&o.python);
     cmd.args([
         "-m",
@@ -146,6 +152,9 @@ fn start_hal(o: &MujocoGraphOptions, stop: &AtomicBool) -> Result<Proc, String> 
             if line.starts_with("mujoco_hal: ready") {
                 let _ = tx.send(());
             }
+            if line.starts_with("mujoco_hal: finished") {
+                finished.store(true, Ordering::Relaxed);
+            }
         }
     });
     let deadline = Instant::now() + Duration::from_secs(120);
@@ -178,6 +187,7 @@ pub fn run_mujoco_graph(
     let config = control_config(o.lockstep, o.avoidance)?;
     std::fs::create_dir_all(&o.out).map_err(|e| format!("{}: {e}", o.out.display()))?;
     let out = o.out.display().to_string();
+    let finished = Arc::new(AtomicBool::new(false));
     let mut procs = Vec::new();
     let started = (|| -> Result<(), String> {
         if o.monitor {
@@ -186,7 +196,7 @@ pub fn run_mujoco_graph(
                 Command::new(&o.exe).args(["monitor", "--prefix", &o.prefix, "--out", &out]),
             )?);
         }
-        procs.push(start_hal(o, stop)?);
+        procs.push(start_hal(o, stop, Arc::clone(&finished))?);
         let linger = if o.lockstep { o.seconds + 60.0 } else { 2.0 };
         let mut gait = Command::new(&o.exe);
         gait.args(["gait", "--scenario", &o.scenario, "--prefix", &o.prefix])
@@ -209,7 +219,9 @@ pub fn run_mujoco_graph(
     let t0 = Instant::now();
     let mut failure = started.err();
     while failure.is_none() && !stop.load(Ordering::Relaxed) {
-        let mut hal_done = false;
+        // The simulation is over: stop the controller before the HAL's snapshots
+        // go stale (the HAL then writes its log and exits).
+        let mut hal_done = finished.load(Ordering::Relaxed);
         for p in procs.iter_mut() {
             if let Some(status) = p.child.try_wait().map_err(|e| e.to_string())? {
                 if p.name == "the MuJoCo HAL" && status.success() {
@@ -232,16 +244,27 @@ pub fn run_mujoco_graph(
     }
     let wall_s = t0.elapsed().as_secs_f64();
     let mut statuses = Vec::new();
-    for name in [
-        "the MuJoCo HAL",
-        "sidestep control",
-        "sidestep gait",
-        "sidestep monitor",
-    ] {
+    for name in ["sidestep control", "sidestep gait"] {
         if let Some(p) = procs.iter_mut().find(|p| p.name == name) {
             let status = terminate(p, Duration::from_secs(10))?;
             statuses.push((p.name, status.code()));
         }
+    }
+    if let Some(p) = procs.iter_mut().find(|p| p.name == "the MuJoCo HAL") {
+        // It exits by itself once its log is written; SIGTERM only after a wait.
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while p.child.try_wait().map_err(|e| e.to_string())?.is_none()
+            && Instant::now() < deadline
+            && failure.is_none()
+        {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let status = terminate(p, Duration::from_secs(10))?;
+        statuses.push((p.name, status.code()));
+    }
+    if let Some(p) = procs.iter_mut().find(|p| p.name == "sidestep monitor") {
+        let status = terminate(p, Duration::from_secs(10))?;
+        statuses.push((p.name, status.code()));
     }
     if let Some(f) = failure {
         let hal_log = std::fs::read_to_string(o.out.join("hal_stderr.txt")).unwrap_or_default();

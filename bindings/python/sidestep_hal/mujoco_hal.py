@@ -331,7 +331,12 @@ def main(argv=None):
     try:
         (hal.run_lockstep if args.lockstep else hal.run_realtime)(stop)
     finally:
-        summary = hal.finish(time.monotonic() - t0)
+        wall_s = time.monotonic() - t0
+        # Said before the log is written (which takes a moment), so whoever
+        # started the graph can stop the controller while it still has fresh
+        # snapshots.
+        print("mujoco_hal: finished", file=sys.stderr, flush=True)
+        summary = hal.finish(wall_s)
         hal.sensors.close()
         hal.targets.close()
         hal.gait_reader.close()
