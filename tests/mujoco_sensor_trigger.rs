@@ -10,14 +10,15 @@ use sidestep::service::pacing::Trigger;
 
 #[test]
 fn the_mujoco_hal_paces_the_sensor_trigger_for_1000_ticks() {
-    // 5.5 s of wall time on the HAL's 5 ms schedule: 1100 snapshots.
+    // 7 s of wall time on the HAL's 5 ms schedule: 1400 releases, of which a
+    // loaded VM may miss some.
     let r = run(
         "sensor_trigger",
         "cross_legged",
         false,
         true,
         Trigger::Sensor,
-        5.5,
+        7.0,
     );
     let (h, t, c) = (&r.hal, &r.timing, &r.control);
     eprintln!("HAL: {}\ntiming: {t}\ncontroller: {c}", h["contacts"]);

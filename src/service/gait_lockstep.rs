@@ -22,7 +22,7 @@
 //!   simulated time, then the node exits.
 //!
 //! Telemetry is a queued channel (1024 deep, two readers: this node and the
-//! monitor), so no tick is missed. Waiting is a 50 µs poll: this is a
+//! monitor), so no tick is missed. Waiting is a 10 µs poll: this is a
 //! simulation tool, not the robot's real-time path.
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -40,8 +40,9 @@ use crate::msg::{
 use crate::rt;
 use crate::scenario::{support_leg, LandingFollower};
 
-/// Poll period while waiting for telemetry (ns).
-const POLL_NS: u64 = 50_000;
+/// Poll period while waiting for telemetry (ns); the kernel's timer slack
+/// (50 us for a normal thread) comes on top.
+const POLL_NS: u64 = 10_000;
 /// Re-publish period before the controller's first tick (ns).
 const HEARTBEAT_NS: u64 = 2_000_000;
 

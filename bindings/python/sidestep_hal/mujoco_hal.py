@@ -48,8 +48,20 @@ from sidestep_hal.physics.sim import ComanSim
 
 #: Target faults that mean "the controller was not ready yet" at start-up.
 _NOT_READY = msgs.FAULT_FLAGS["NO_GAIT_REFERENCE"] | msgs.FAULT_FLAGS["STALE_SENSOR"]
-#: Poll period of the lockstep waits (s).
-_POLL_S = 0.00005
+#: Poll period of the lockstep waits (s); with the timer slack set to 1 us
+#: (``_tight_sleeps``) a sleep lasts about this long instead of 50 us more.
+_POLL_S = 0.00002
+
+
+def _tight_sleeps():
+    """Linux: timer slack 1 us for this process (the default 50 us adds to every
+    poll of the lockstep waits). Best effort: elsewhere nothing happens."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(29, 1000, 0, 0, 0)  # PR_SET_TIMERSLACK, ns
+    except (OSError, AttributeError):
+        pass
 
 
 class Stop:
@@ -99,6 +111,7 @@ class MujocoHal:
         self.setpoint_q = np.array(robot.stance_rad)
         self.setpoint_qdot = np.zeros(self.n)
         self.gait = None
+        self._pelvis_cache = (None, None)
         self.tick_wall_ns = []
         # CLOCK_MONOTONIC of the first lockstep tick's start and the last one's end.
         self.first_tick_ns = None
@@ -160,9 +173,17 @@ class MujocoHal:
         self.setpoint_q = np.array(self.sim.d.qpos[self.cm.qpos_adr])
 
     # -- one tick -----------------------------------------------------------
+    def planned_pelvis(self, gait):
+        """The planned pelvis pose of a gait sample (each sample is used twice:
+        as the next anchor, then as the current reference)."""
+        if self._pelvis_cache[0] is not gait:
+            self._pelvis_cache = (gait, harness_mod.planned_pelvis_pose(gait))
+        return self._pelvis_cache[1]
+
     def step_and_log(self, tick, meas, target, gait_now, gait_next):
         """Logs the state of ``tick`` and steps the physics to the next one."""
-        pelvis_now = harness_mod.planned_pelvis_pose(gait_now)
+        pelvis_now = (self._pelvis_cache[1] if self._pelvis_cache[0] is gait_now
+                      else harness_mod.planned_pelvis_pose(gait_now))
         self.log.record(tick, self.sim.time_s, gait_now, meas, self.setpoint_q, target,
                         [p for p, _ in ref_soles_world(gait_now, pelvis_now)], pelvis_now,
                         self.sim.harness.force_n, self.judge)
@@ -171,7 +192,7 @@ class MujocoHal:
             self.setpoint_q = np.array(target.q_target_rad[:self.n])
             self.setpoint_qdot = np.array(target.qdot_target_rad_s[:self.n])
         self.sim.set_targets(self.setpoint_q, self.setpoint_qdot)
-        self.sim.step_tick(harness_mod.planned_pelvis_pose(gait_next), self.period_s)
+        self.sim.step_tick(self.planned_pelvis(gait_next), self.period_s)
         self.judge = self.sim.judge()
 
     def run_lockstep(self, stop):
@@ -322,6 +343,8 @@ def parse(argv):
 
 def main(argv=None):
     args = parse(argv)
+    if args.lockstep:
+        _tight_sleeps()
     hal = MujocoHal(args)
     stop = Stop()
     print(f"mujoco_hal: ready on {args.prefix} ({hal.scenario.name}, "

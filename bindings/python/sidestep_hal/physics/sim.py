@@ -51,6 +51,15 @@ class JudgeResult:
     min_distance_m: dict = field(default_factory=dict)
 
 
+_NEXT, _PREV = [1, 2, 0], [2, 0, 1]
+
+
+def _cross_rows(a, b):
+    """Row-wise cross products of two (n, 3) arrays (np.cross costs ~25 us per
+    call here, this ~3)."""
+    return a[:, _NEXT] * b[:, _PREV] - a[:, _PREV] * b[:, _NEXT]
+
+
 def _geom_class(name):
     """("capsule" | "mesh", "leg" | "obstacle") of a judge geom name."""
     parts = name.split(":")
@@ -209,13 +218,13 @@ class ComanSim:
         # reads. The wire's ground-on-foot convention is its negative; the moment
         # moves from the sensor to the sole by the lever arm (foot axes).
         forces = -sd[self._ft_force_idx]
-        torques = -sd[self._ft_torque_idx] + np.cross(self._ft_minus_sole_foot, forces)
+        torques = -sd[self._ft_torque_idx] + _cross_rows(self._ft_minus_sole_foot, forces)
         # The foot's own weight below the sensor is removed (a HAL's static
         # calibration); its inertia in motion stays in, as on the robot.
         r_feet = d.xmat[self._foot_bodies].reshape(2, 3, 3)
         weight_foot = np.einsum("kji,j->ki", r_feet, self._gravity) * self._foot_mass[:, None]
         forces = forces - weight_foot
-        torques = torques - np.cross(self._com_minus_sole_foot, weight_foot)
+        torques = torques - _cross_rows(self._com_minus_sole_foot, weight_foot)
         soles = d.site_xpos[self._sole_sites]
         r = d.site_xmat[self._sole_sites]
         quat = sd[self._imu_quat_idx]
