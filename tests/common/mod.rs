@@ -2,5 +2,6 @@
 //! needs one). Each test binary compiles its own copy and uses part of it.
 #![allow(dead_code)]
 
+pub mod mujoco;
 pub mod procs;
 pub mod python;

@@ -25,6 +25,13 @@ struct Cli {
 
 const DEFAULT_PREFIX: &str = sidestep::ipc::DEFAULT_PREFIX;
 
+/// The HAL of `sidestep demo`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum DemoHal {
+    Fake,
+    Mujoco,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario end to end over real shared memory: starts monitor, fake-hw,
@@ -48,6 +55,23 @@ enum Command {
         /// Passed to `control --priority` (0: default scheduler).
         #[arg(long)]
         priority: Option<i32>,
+        /// The HAL: `fake` (fake-hw, the kinematic plant) or `mujoco` (the MuJoCo
+        /// HAL in Python, harness mode; its venv is set up under the target dir).
+        #[arg(long, default_value = "fake")]
+        hal: DemoHal,
+        /// MuJoCo only: lockstep (gait --lockstep, control --trigger sensor):
+        /// deterministic and faster than real time.
+        #[arg(long)]
+        lockstep: bool,
+        /// MuJoCo lockstep only: the controller without collision rows.
+        #[arg(long)]
+        no_avoidance: bool,
+        /// MuJoCo only: simulated (lockstep) or wall seconds (default: the plan's).
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// MuJoCo real time only: the controller's trigger.
+        #[arg(long, default_value = "sensor")]
+        trigger: sidestep::service::pacing::Trigger,
     },
     /// The real-time controller service.
     Control {
@@ -155,16 +179,46 @@ fn main() -> ExitCode {
             config,
             core,
             priority,
+            hal: DemoHal::Fake,
+            lockstep,
+            no_avoidance,
+            seconds,
+            trigger: _,
         } => {
-            let mut control_args = Vec::new();
-            if let Some(c) = core {
-                control_args.extend(["--core".to_string(), c.to_string()]);
+            if lockstep || no_avoidance || seconds.is_some() {
+                Err("--lockstep, --no-avoidance and --seconds are options of `--hal mujoco`".into())
+            } else {
+                let mut control_args = Vec::new();
+                if let Some(c) = core {
+                    control_args.extend(["--core".to_string(), c.to_string()]);
+                }
+                if let Some(p) = priority {
+                    control_args.extend(["--priority".to_string(), p.to_string()]);
+                }
+                service_cmd::demo(scenario, out, prefix, config, control_args)
             }
-            if let Some(p) = priority {
-                control_args.extend(["--priority".to_string(), p.to_string()]);
-            }
-            service_cmd::demo(scenario, out, prefix, config, control_args)
         }
+        Command::Demo {
+            scenario,
+            out,
+            prefix,
+            config,
+            hal: DemoHal::Mujoco,
+            lockstep,
+            no_avoidance,
+            seconds,
+            trigger,
+            ..
+        } => service_cmd::demo_mujoco(service_cmd::MujocoDemoArgs {
+            scenario,
+            out,
+            prefix,
+            config,
+            lockstep,
+            no_avoidance,
+            seconds,
+            trigger,
+        }),
         Command::Control {
             config,
             prefix,

@@ -8,6 +8,7 @@ use sidestep::rt::{install_shutdown_handler, RtConfig};
 use sidestep::service::control::{ControlOptions, ControlService};
 use sidestep::service::demo::{run_demo, DemoOptions};
 use sidestep::service::fake_hw::{run_fake_hw, FakeHwOptions};
+use sidestep::service::gait_lockstep::run_gait_lockstep;
 use sidestep::service::gait_node::{run_gait, GaitCorruption};
 use sidestep::service::soak::{run_soak, SoakOptions};
 use sidestep::sim::corrupt::{Corruption, Schedule};
@@ -105,12 +106,24 @@ pub struct GaitArgs {
     /// Seed of the corruption draws.
     #[arg(long, default_value_t = 2)]
     seed: u64,
+    /// Step once per controller tick (read from telemetry) instead of every 5 ms: for
+    /// a simulator HAL in lockstep with `control --trigger sensor`.
+    #[arg(long)]
+    lockstep: bool,
 }
 
 pub fn gait(a: GaitArgs) -> Result<(), String> {
     sidestep::ipc::iceoryx2_log_errors_only();
     let stop = install_shutdown_handler();
     let spec = crate::scenario_cmd::resolve_scenario(&a.scenario)?;
+    if a.lockstep {
+        let s = run_gait_lockstep(&spec, &a.prefix, a.linger_s, stop)?;
+        eprintln!(
+            "sidestep gait --lockstep: {} steps of {} (+{} lingering), {} references published ({} heartbeats, {} repeats), {} landing updates applied, {} refused",
+            s.steps, spec.name, s.linger_ticks, s.published, s.heartbeats, s.repeats, s.landing_updates, s.landing_rejected
+        );
+        return Ok(());
+    }
     let kinds = Corruption::all(false);
     let corruption = GaitCorruption {
         gait: Schedule::mixed(a.corrupt_gait_every, kinds, a.corrupt_until),
@@ -385,6 +398,76 @@ pub fn demo(
         sidestep::telemetry::print_latency_summary(&out.join(sidestep::telemetry::SUMMARY_FILE))
     );
     println!("results: {}", out.display());
+    Ok(())
+}
+
+/// `sidestep demo --hal mujoco`.
+pub struct MujocoDemoArgs {
+    pub scenario: String,
+    pub out: PathBuf,
+    pub prefix: Option<String>,
+    pub config: Option<PathBuf>,
+    pub lockstep: bool,
+    pub no_avoidance: bool,
+    pub seconds: Option<f64>,
+    pub trigger: sidestep::service::pacing::Trigger,
+}
+
+pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), String> {
+    use sidestep::service::demo::{run_mujoco_demo, MujocoDemoOptions};
+    use sidestep::service::pacing::Trigger;
+    if a.config.is_some() {
+        return Err("--config: the MuJoCo demo uses config/coman.toml (config/coman_lockstep.toml in lockstep)".into());
+    }
+    if a.no_avoidance && !a.lockstep {
+        return Err("--no-avoidance needs --lockstep".into());
+    }
+    let stop = install_shutdown_handler();
+    let options = MujocoDemoOptions {
+        scenario: a.scenario,
+        out: a.out.clone(),
+        prefix: a
+            .prefix
+            .unwrap_or_else(|| format!("sidestep_demo_mujoco_{}", std::process::id())),
+        lockstep: a.lockstep,
+        avoidance: !a.no_avoidance,
+        trigger: if a.lockstep {
+            Trigger::Sensor
+        } else {
+            a.trigger
+        },
+        seconds: a.seconds,
+        control_args: Vec::new(),
+        hal_args: Vec::new(),
+    };
+    eprintln!(
+        "sidestep demo --hal mujoco: {} ({}, trigger {}, avoidance {}) over iceoryx2 prefix {}, writing to {}",
+        options.scenario,
+        if options.lockstep { "lockstep" } else { "real time" },
+        options.trigger,
+        if options.avoidance { "on" } else { "off" },
+        options.prefix,
+        a.out.display()
+    );
+    let report = run_mujoco_demo(&options, stop)?;
+    println!(
+        "{}",
+        sidestep::telemetry::print_latency_summary(&a.out.join(sidestep::telemetry::SUMMARY_FILE))
+    );
+    let hal = sidestep::service::mujoco_graph::read_json(&a.out, "hal_summary.json")?;
+    let timing = sidestep::service::mujoco_graph::read_json(&a.out, "hal_timing.json")?;
+    println!(
+        "MuJoCo: {} ticks, {:.2} s simulated, real-time factor {}, contacts {}, worst landing error {} m",
+        hal["ticks"],
+        hal["sim_time_s"].as_f64().unwrap_or(f64::NAN),
+        timing["real_time_factor"],
+        hal["contacts"],
+        hal["max_landing_error_m"]
+    );
+    for f in &report.figures {
+        println!("figure: {}", f.display());
+    }
+    println!("results: {}", a.out.display());
     Ok(())
 }
 
