@@ -257,11 +257,19 @@ fn a_cxx_hal_on_the_c_abi_drives_the_controller_over_shared_memory() {
     wait_for_line(&hal_lines, Duration::from_secs(30), "readiness", |l| {
         l.starts_with("perfect_tracking_hal: ready")
     });
+    // Released by the HAL's notification (`--trigger sensor`): a target answers every
+    // snapshot, whatever the phase between the two processes; unpinned, no SCHED_FIFO.
     let control = Proc::sidestep(
         &[
             "control",
             "--prefix",
             &p,
+            "--trigger",
+            "sensor",
+            "--core",
+            "-1",
+            "--priority",
+            "0",
             "--summary",
             control_summary.to_str().unwrap(),
         ],
@@ -314,9 +322,9 @@ fn a_cxx_hal_on_the_c_abi_drives_the_controller_over_shared_memory() {
     assert_eq!(count(&h, "targets_non_finite"), 0, "{h}");
     let received = count(&h, "targets_received");
     assert!(received >= TICKS, "{h}");
-    // A target for nearly every snapshot the controller ran on: the two 5 ms
-    // schedules drift in phase, so now and then one snapshot is skipped and the
-    // next used twice, and a host stall skips a few.
+    // A target for nearly every snapshot the controller ran on: it ticks on each
+    // notification; only a host stall longer than a period (the next snapshot
+    // overwrote the unread one) leaves a snapshot unanswered.
     let covered = count(&h, "snapshots_with_target");
     let span = count(&h, "last_sequence_with_target") - count(&h, "first_sequence_with_target") + 1;
     assert!(
