@@ -6,7 +6,11 @@ Each 5 ms tick it publishes a ``SensorSnapshotV2`` (encoders, IMU, F/T at the
 soles, foot contact) and notifies ``<prefix>/sensors_ready``, applies the newest
 ``JointTargetsV1`` to the position servos (velocity as feed-forward) and steps
 the physics 5 x 1 ms. With ``--harness`` the pelvis hangs in a soft spring-damper
-following the planned pelvis pose of the newest ``GaitReferenceV1``.
+following the planned pelvis pose of the newest ``GaitReferenceV1``; without it
+the robot walks free, and the fall detector (``physics/fall.py``: pelvis below
+``--fall-min-pelvis-z-m`` or tilted beyond ``--fall-max-tilt-deg``) ends the run
+when it falls: ``mujoco_hal: fell at t=... s (reason)`` on stderr, ``fall`` in
+``hal_summary.json``, the log written, exit code 0.
 
 Pacing:
 
@@ -42,6 +46,7 @@ import sidestep_hal
 from sidestep_hal import channels, msgs
 from sidestep_hal.client import monotonic_ns
 from sidestep_hal.physics import config as config_mod
+from sidestep_hal.physics import fall as fall_mod
 from sidestep_hal.physics import harness as harness_mod
 from sidestep_hal.physics.log import HalLog
 from sidestep_hal.physics import model as model_mod
@@ -107,6 +112,11 @@ class MujocoHal:
         self.gait_ready = (self.node.event_waiter(channels.GAIT_READY) if args.lockstep
                            else None)
         self.log = HalLog(robot.joints)
+        self.log.period_s = self.period_s
+        # A robot in the harness cannot fall: the detector runs free only.
+        self.fall = fall_mod.FallDetector(args.fall_min_pelvis_z_m, args.fall_max_tilt_deg,
+                                          enabled=not args.harness)
+        self.log.fall_detector = self.fall.settings() if not args.harness else None
         self.tracker = {}
         self.counts = {"snapshots": 0, "targets_applied": 0, "targets_refused": 0,
                        "targets_with_nan": 0, "startup_retries": 0, "lockstep_timeouts": 0,
@@ -216,13 +226,28 @@ class MujocoHal:
             self._pelvis_cache = (gait, harness_mod.planned_pelvis_pose(gait))
         return self._pelvis_cache[1]
 
-    def step_and_log(self, tick, meas, target, gait_now, gait_next):
-        """Logs the state of ``tick`` and steps the physics to the next one."""
+    def fell(self, tick, meas):
+        """True when the state of ``tick`` counts as a fall (said once on stderr)."""
+        if not self.fall.check(tick, self.sim.time_s, meas.world_p_pelvis_m.tolist(),
+                               meas.world_q_pelvis.tolist()):
+            return False
+        f = self.fall.fall
+        self.log.fall = f
+        print(f"mujoco_hal: fell at t={f['time_s']:.3f} s ({f['reason']})", file=sys.stderr,
+              flush=True)
+        return True
+
+    def record(self, tick, meas, target, gait_now):
+        """Logs the state of ``tick`` (and the target computed from it)."""
         pelvis_now = (self._pelvis_cache[1] if self._pelvis_cache[0] is gait_now
                       else harness_mod.planned_pelvis_pose(gait_now))
         self.log.record(tick, self.sim.time_s, gait_now, meas, self.setpoint_q, target,
                         [p for p, _ in ref_soles_world(gait_now, pelvis_now)], pelvis_now,
                         self.sim.harness.force_n, self.judge)
+
+    def step_and_log(self, tick, meas, target, gait_now, gait_next):
+        """Logs the state of ``tick`` and steps the physics to the next one."""
+        self.record(tick, meas, target, gait_now)
         if target is not None and target.fault_flags & msgs.FAULT_FLAGS["DEADLINE_MISS"]:
             self.counts["targets_flagged_deadline_miss"] += 1
         if target is not None and self.accept(target):
@@ -294,6 +319,10 @@ class MujocoHal:
             busy0 = monotonic_ns()
             self.wait_ns.append(busy0 - published_ns)
             self.measure_ns.append(measured_ns - wall0)
+            if self.fell(tick, meas):
+                # The fallen state is logged as the run's last tick, not stepped.
+                self.record(tick, meas, t, self.gait)
+                break
             self.step_and_log(tick, meas, t, self.gait, g)
             self.busy_ns.append(monotonic_ns() - busy0)
             self.gait = g
@@ -325,6 +354,9 @@ class MujocoHal:
             meas = self.sim.measure()
             t = self.targets.latest()
             g = self.gait_reader.latest() or self.gait
+            if self.fell(tick, meas):
+                self.record(tick, meas, t, self.gait)
+                break
             self.step_and_log(tick, meas, t, self.gait, g)
             self.gait = g
             tick += 1
@@ -405,6 +437,11 @@ def parse(argv):
                    help="lockstep: before the first target, offer the state again this often")
     p.add_argument("--startup-timeout-s", type=float, default=30.0,
                    help="wait this long for the first gait reference")
+    p.add_argument("--fall-min-pelvis-z-m", type=float, default=fall_mod.MIN_PELVIS_Z_M,
+                   help="free runs: fallen when the pelvis is lower than this (m; the stance "
+                   "puts it at 0.477 m)")
+    p.add_argument("--fall-max-tilt-deg", type=float, default=fall_mod.MAX_TILT_DEG,
+                   help="free runs: fallen when the pelvis tilts more than this (deg)")
     p.add_argument("--max-timeouts", type=int, default=3,
                    help="lockstep: stop after this many target timeouts once started")
     return p.parse_args(argv)
@@ -435,7 +472,8 @@ def main(argv=None):
             hal.gait_ready.close()
     print(json.dumps({"ticks": summary["ticks"], "sim_time_s": summary["sim_time_s"],
                       "contacts": summary["contacts"],
-                      "max_landing_error_m": summary["max_landing_error_m"]}))
+                      "max_landing_error_m": summary["max_landing_error_m"],
+                      "fall": summary["fall"]}))
     return 0
 
 

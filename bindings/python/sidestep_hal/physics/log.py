@@ -1,8 +1,8 @@
 """The HAL's log: what MuJoCo measured, tick by tick, and every contact the
 judge saw, written at exit as CSV plus a JSON summary.
 
-Everything in ``hal_log.csv``, ``hal_contacts.csv``, ``hal_landings.csv`` and
-``hal_summary.json`` is a function of the simulation alone (sim time, never the
+Everything in ``hal_log.csv``, ``hal_contacts.csv``, ``hal_landings.csv``,
+``hal_steps.csv`` and ``hal_summary.json`` is a function of the simulation alone (sim time, never the
 wall clock), with floats written shortest-round-trip (``repr``): two lockstep
 runs of the same scenario give byte-identical files. Wall-clock figures go to
 ``hal_timing.json``.
@@ -14,6 +14,8 @@ import math
 import os
 
 import numpy as np
+
+from . import steps as steps_mod
 
 LEGS = ("left", "right")
 #: Fault flags that depend on the wall clock, not on the simulation: left out of
@@ -48,6 +50,19 @@ class HalLog:
         self.contact_ticks = {}
         self.max_depth_m = {}
         self._swing = None
+        #: The fall detector's first fall (a dict) or None; set by the HAL.
+        self.fall = None
+        #: The fall detector's settings (None: no detector, harness mode).
+        self.fall_detector = None
+        self.period_s = 0.005
+        self._analysis = None
+
+    def analysis(self):
+        """Per-tick ZMP, per-step and whole-run metrics (``steps.analyse``), once."""
+        if self._analysis is None:
+            self._analysis = steps_mod.analyse(self.header(), self.rows, self.landings,
+                                               self.period_s)
+        return self._analysis
 
     def header(self):
         j = self.joints
@@ -148,6 +163,7 @@ class HalLog:
         mind = {f"{s}:{k}": self.min_distance_m.get((s, k), float("inf"))
                 for s in ("capsule", "mesh") for k in ("leg_leg", "leg_obstacle")}
         errs = [lnd[-1] for lnd in self.landings]
+        _, steps, walk = self.analysis()
         return {
             **extra,
             "ticks": len(self.rows),
@@ -160,15 +176,24 @@ class HalLog:
                                    "planned_y_m", "measured_x_m", "measured_y_m", "error_m"), lnd))
                          for lnd in self.landings],
             "max_landing_error_m": max(errs) if errs else None,
+            "steps": steps,
+            "walk": walk,
+            # Free runs: the first fall ({time_s, tick, reason, pelvis_z_m,
+            # tilt_deg}) or null; the detector's settings (null in the harness).
+            "fall": self.fall,
+            "fall_detector": self.fall_detector,
         }
 
     def write(self, out_dir, extra, timing):
         os.makedirs(out_dir, exist_ok=True)
         with open(os.path.join(out_dir, "hal_log.csv"), "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(self.header())
-            for r in self.rows:
-                w.writerow([v if isinstance(v, int) else _num(v) for v in r])
+            w.writerow(self.header() + ["measured_zmp_x_m", "measured_zmp_y_m",
+                                        "zmp_margin_m"])
+            zmp = self.analysis()[0]
+            for r, z in zip(self.rows, zmp):
+                w.writerow([v if isinstance(v, int) else _num(v) for v in r]
+                           + [_num(v) for v in z])
         with open(os.path.join(out_dir, "hal_contacts.csv"), "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["tick", "time_s", "set", "kind", "geom1", "geom2", "body1", "body2",
@@ -182,9 +207,23 @@ class HalLog:
             for lnd in self.landings:
                 w.writerow([lnd[0], lnd[1], lnd[2]] + [_num(v) for v in lnd[3:]])
         summary = self.summary(extra)
+        with open(os.path.join(out_dir, "hal_steps.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(steps_mod.STEP_COLUMNS)
+            for st in summary["steps"]:
+                w.writerow([_cell(st[k]) for k in steps_mod.STEP_COLUMNS])
         _write_json(os.path.join(out_dir, "hal_summary.json"), summary)
         _write_json(os.path.join(out_dir, "hal_timing.json"), timing)
         return summary
+
+
+def _cell(v):
+    """A CSV cell: ints and strings as they are, floats round-trip, None empty."""
+    if v is None:
+        return ""
+    if isinstance(v, (int, str)):
+        return v
+    return _num(v)
 
 
 def _write_json(path, value):
