@@ -6,6 +6,7 @@ pub mod mujoco_figures;
 pub mod mujoco_graph;
 mod process;
 mod run;
+pub mod walk_report;
 
 pub use run::{
     run_demo, run_mujoco_demo, DemoOptions, DemoReport, MujocoDemoOptions, MujocoDemoReport,

@@ -1,7 +1,9 @@
-//! Figures of a MuJoCo HAL run: the feet from above and the hip and feet
-//! heights, each as measured in MuJoCo (solid), the gait reference (dashed) and
-//! the kinematic plant of `sidestep scenario` on the same scenario (thin), with
-//! the obstacles and the instants MuJoCo's judge reported a contact.
+//! Figures of a MuJoCo HAL run: the feet from above (with the footprints where
+//! they landed) and the hip and feet heights, each as measured in MuJoCo
+//! (solid), the gait reference (dashed) and the kinematic plant of `sidestep
+//! scenario` on the same scenario (thin), with the obstacles and the instants
+//! MuJoCo's judge reported a contact; and the measured ZMP
+//! ([`super::mujoco_zmp_figure`]).
 //!
 //! Offline code after the run (allocates, reads the HAL's CSV, writes files).
 
@@ -28,6 +30,44 @@ pub struct HalTrace {
     pub ref_pelvis_m: Vec<[f64; 3]>,
     /// Ticks with a judge contact (capsule set), for the markers.
     pub contact_ticks: Vec<usize>,
+    /// [leg][tick] sole yaw (rad, world).
+    pub sole_yaw_rad: [Vec<f64>; 2],
+    /// The gait's time of each tick (s; the clock of `gait_log.csv`).
+    pub gait_time_s: Vec<f64>,
+    /// Measured ZMP (x, y, world) and its margin to the support polygon (m, +
+    /// inside); NaN where the HAL had none (no foot loaded, or an older log).
+    pub zmp_m: Vec<[f64; 2]>,
+    pub zmp_margin_m: Vec<f64>,
+    /// The landings (`hal_landings.csv`): leg (0 left), tick, planned (x, y).
+    pub landings: Vec<(usize, usize, [f64; 2])>,
+}
+
+/// The reference ZMP the gait node logged (`gait_log.csv`, when the gait ran
+/// with `--log`): gait time (s) and (x, y) world.
+pub struct GaitZmpLog {
+    pub time_s: Vec<f64>,
+    pub zmp_ref_m: Vec<[f64; 2]>,
+}
+
+impl GaitZmpLog {
+    /// Reads `dir/gait_log.csv`; None when there is none (or it lacks the columns).
+    pub fn read(dir: &Path) -> Option<Self> {
+        let (header, rows) = parse_csv(&dir.join("gait_log.csv")).ok()?;
+        let at = |name: &str| header.iter().position(|h| h == name);
+        let (t, x, y) = (at("time_s")?, at("zmp_ref_x_m")?, at("zmp_ref_y_m")?);
+        let num = |row: &[String], i: usize| row.get(i).and_then(|v| v.parse::<f64>().ok());
+        let mut out = GaitZmpLog {
+            time_s: Vec::with_capacity(rows.len()),
+            zmp_ref_m: Vec::with_capacity(rows.len()),
+        };
+        for row in &rows {
+            if let (Some(t), Some(x), Some(y)) = (num(row, t), num(row, x), num(row, y)) {
+                out.time_s.push(t);
+                out.zmp_ref_m.push([x, y]);
+            }
+        }
+        Some(out)
+    }
 }
 
 fn parse_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), String> {
@@ -78,7 +118,26 @@ impl HalTrace {
             pelvis_m: Vec::new(),
             ref_pelvis_m: Vec::new(),
             contact_ticks: Vec::new(),
+            sole_yaw_rad: [Vec::new(), Vec::new()],
+            gait_time_s: Vec::new(),
+            zmp_m: Vec::new(),
+            zmp_margin_m: Vec::new(),
+            landings: Vec::new(),
         };
+        // Columns a log from an older HAL may lack: NaN where missing.
+        let optional = |name: &str| col.get(name).copied();
+        let yaw = [
+            optional("sole_yaw_rad:left"),
+            optional("sole_yaw_rad:right"),
+        ];
+        let gait_t = optional("gait_time_s");
+        let zmp = [
+            optional("measured_zmp_x_m"),
+            optional("measured_zmp_y_m"),
+            optional("zmp_margin_m"),
+        ];
+        let opt =
+            |row: &[String], c: Option<usize>| c.and_then(|i| num(row, i)).unwrap_or(f64::NAN);
         let get3 = |row: &[String], c: [usize; 3]| -> Option<[f64; 3]> {
             Some([num(row, c[0])?, num(row, c[1])?, num(row, c[2])?])
         };
@@ -101,6 +160,24 @@ impl HalTrace {
             out.ref_sole_m[1].push(rr);
             out.pelvis_m.push(p);
             out.ref_pelvis_m.push(rp);
+            out.sole_yaw_rad[0].push(opt(row, yaw[0]));
+            out.sole_yaw_rad[1].push(opt(row, yaw[1]));
+            out.gait_time_s.push(opt(row, gait_t));
+            out.zmp_m.push([opt(row, zmp[0]), opt(row, zmp[1])]);
+            out.zmp_margin_m.push(opt(row, zmp[2]));
+        }
+        if let Ok((_, landings)) = parse_csv(&dir.join("hal_landings.csv")) {
+            out.landings = landings
+                .iter()
+                .filter_map(|r| {
+                    let leg = match r.get(1).map(String::as_str) {
+                        Some("left") => 0,
+                        Some("right") => 1,
+                        _ => return None,
+                    };
+                    Some((leg, r.get(2)?.parse().ok()?, [num(r, 4)?, num(r, 5)?]))
+                })
+                .collect();
         }
         if let Ok((_, contacts)) = parse_csv(&dir.join("hal_contacts.csv")) {
             let mut ticks: Vec<usize> = contacts
@@ -182,6 +259,7 @@ where
             3,
         )?;
     }
+    draw_footprints(&mut chart, h, text)?;
     let marks = h.contact_ticks.iter().filter_map(|&k| {
         let l = h.sole_m[0].get(k)?;
         let r = h.sole_m[1].get(k)?;
@@ -193,6 +271,59 @@ where
             .map(|p| Cross::new(p, 4, CONTACT.stroke_width(2))),
     )?;
     legend(&mut chart, text)
+}
+
+/// Where each swing landed in MuJoCo: the foot rectangle (the paper's foot,
+/// `FootRectangle::PAPER`) at the sole's measured pose at the landing tick, and
+/// the planned landing point (circle).
+fn draw_footprints<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    h: &HalTrace,
+    text: bool,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let rect = crate::gait::FootRectangle::PAPER;
+    let mut labelled = false;
+    for &(leg, tick, planned) in &h.landings {
+        let (Some(p), Some(&yaw)) = (h.sole_m[leg].get(tick), h.sole_yaw_rad[leg].get(tick)) else {
+            continue;
+        };
+        let foot = crate::gait::Footstep {
+            position_m: nalgebra::Vector2::new(p[0], p[1]),
+            yaw_rad: if yaw.is_finite() { yaw } else { 0.0 },
+        };
+        let mut outline: Vec<(f64, f64)> = rect
+            .corners_world(&foot)
+            .iter()
+            .map(|c| (c.x, c.y))
+            .collect();
+        outline.push(outline[0]);
+        let colour = LEG_COLOURS[leg];
+        let label = text && !labelled;
+        let drawn = chart.draw_series(std::iter::once(PathElement::new(
+            outline,
+            colour.stroke_width(2),
+        )))?;
+        if label {
+            drawn
+                .label("landed footprint, MuJoCo")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 20, y + 4)], colour));
+        }
+        let circle = chart.draw_series(std::iter::once(Circle::new(
+            (planned[0], planned[1]),
+            5,
+            BLACK.stroke_width(1),
+        )))?;
+        if label {
+            circle
+                .label("planned landing point")
+                .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK));
+            labelled = true;
+        }
+    }
+    Ok(())
 }
 
 /// One height: MuJoCo, reference and kinematic plant (time, z), and its colour.

@@ -86,7 +86,8 @@ pub struct MujocoGraphOptions {
     pub out: PathBuf,
     pub prefix: String,
     pub lockstep: bool,
-    /// The pelvis in the harness (this issue); false runs free (no fall detector yet).
+    /// The pelvis in the harness; false runs free (the HAL's fall detector ends
+    /// the run when the robot falls, and says so in `hal_summary.json`).
     pub harness: bool,
     /// false: the controller without collision rows (lockstep only).
     pub avoidance: bool,
@@ -101,6 +102,8 @@ pub struct MujocoGraphOptions {
     pub control_args: Vec<String>,
     /// Extra arguments for the HAL (e.g. `--servo-kp 1000`).
     pub hal_args: Vec<String>,
+    /// Extra arguments for `sidestep gait` (e.g. its stabiliser's options).
+    pub gait_args: Vec<String>,
     /// Give up when the HAL has not finished after this long (wall seconds).
     pub timeout_s: f64,
     /// Lockstep: raise the HAL and the gait node above normal processes
@@ -238,6 +241,7 @@ pub fn run_mujoco_graph(
         if o.lockstep {
             gait.arg("--lockstep");
         }
+        gait.args(&o.gait_args);
         procs.push(spawn("sidestep gait", &mut gait)?);
         if o.lockstep && o.raise_lockstep_priority {
             if let Some(w) = procs.last().and_then(raise_priority) {

@@ -129,12 +129,15 @@ pub struct MujocoDemoOptions {
     pub prefix: String,
     pub lockstep: bool,
     pub avoidance: bool,
+    /// Without the harness: the robot walks on its own feet (and may fall).
+    pub free: bool,
     pub trigger: crate::service::pacing::Trigger,
     /// Simulated seconds (lockstep and real time); default: the plan's duration.
     pub seconds: Option<f64>,
-    /// Extra arguments for `sidestep control` and for the HAL.
+    /// Extra arguments for `sidestep control`, the HAL and `sidestep gait`.
     pub control_args: Vec<String>,
     pub hal_args: Vec<String>,
+    pub gait_args: Vec<String>,
     /// Lockstep: the HAL and the gait above normal processes (see
     /// [`MujocoGraphOptions::raise_lockstep_priority`]).
     pub raise_lockstep_priority: bool,
@@ -171,13 +174,14 @@ pub fn run_mujoco_demo(
             out: options.out.clone(),
             prefix: options.prefix.clone(),
             lockstep: options.lockstep,
-            harness: true,
+            harness: !options.free,
             avoidance: options.avoidance,
             trigger: options.trigger,
             seconds,
             monitor: true,
             control_args: options.control_args.clone(),
             hal_args: options.hal_args.clone(),
+            gait_args: options.gait_args.clone(),
             timeout_s: 60.0 + 20.0 * seconds,
             raise_lockstep_priority: options.raise_lockstep_priority,
         },

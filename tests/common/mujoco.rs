@@ -28,8 +28,8 @@ pub fn out_dir(tag: &str) -> PathBuf {
     d
 }
 
-/// Runs `scenario` for `seconds` (simulated in lockstep, wall otherwise) and
-/// reads the HAL's and the controller's summaries.
+/// Runs `scenario` for `seconds` (simulated in lockstep, wall otherwise) in the
+/// harness and reads the HAL's and the controller's summaries.
 pub fn run(
     tag: &str,
     scenario: &str,
@@ -37,6 +37,24 @@ pub fn run(
     avoidance: bool,
     trigger: Trigger,
     seconds: f64,
+) -> MujocoRun {
+    run_graph(tag, scenario, lockstep, avoidance, trigger, seconds, true)
+}
+
+/// A lockstep run of `scenario` with avoidance, free (no harness: the robot on
+/// its own feet, the HAL's fall detector on).
+pub fn run_free(tag: &str, scenario: &str, seconds: f64) -> MujocoRun {
+    run_graph(tag, scenario, true, true, Trigger::Sensor, seconds, false)
+}
+
+fn run_graph(
+    tag: &str,
+    scenario: &str,
+    lockstep: bool,
+    avoidance: bool,
+    trigger: Trigger,
+    seconds: f64,
+    harness: bool,
 ) -> MujocoRun {
     let env = python_env(Extras::Mujoco);
     let out = out_dir(tag);
@@ -47,7 +65,7 @@ pub fn run(
         out: out.clone(),
         prefix: format!("sidestep_test_mujoco_{tag}_{}", std::process::id()),
         lockstep,
-        harness: true,
+        harness,
         avoidance,
         trigger,
         seconds,
@@ -56,6 +74,7 @@ pub fn run(
             .map(String::from)
             .to_vec(),
         hal_args: Vec::new(),
+        gait_args: Vec::new(),
         timeout_s: 120.0 + 30.0 * seconds,
         // Process tests run without SCHED_FIFO (the README's contract).
         raise_lockstep_priority: false,

@@ -58,7 +58,8 @@ enum Command {
         #[arg(long)]
         priority: Option<i32>,
         /// The HAL: `fake` (fake-hw, the kinematic plant) or `mujoco` (the MuJoCo
-        /// HAL in Python, harness mode; its venv is set up under the target dir).
+        /// HAL in Python, in the harness unless `--free`; its venv is set up under
+        /// the target dir).
         #[arg(long, default_value = "fake")]
         hal: DemoHal,
         /// MuJoCo only: lockstep (gait --lockstep, control --trigger sensor):
@@ -68,6 +69,10 @@ enum Command {
         /// MuJoCo lockstep only: the controller without collision rows.
         #[arg(long)]
         no_avoidance: bool,
+        /// MuJoCo only: without the harness, the robot on its own feet; the HAL's
+        /// fall detector ends the run if it falls.
+        #[arg(long)]
+        free: bool,
         /// MuJoCo only: simulated seconds, lockstep or real time (default: the plan's).
         #[arg(long)]
         seconds: Option<f64>,
@@ -167,6 +172,7 @@ fn main() -> ExitCode {
             hal,
             lockstep,
             no_avoidance,
+            free,
             seconds,
             trigger,
         } => {
@@ -178,8 +184,9 @@ fn main() -> ExitCode {
                 control_args.extend(["--priority".to_string(), p.to_string()]);
             }
             match hal {
-                DemoHal::Fake if lockstep || no_avoidance || seconds.is_some() => Err(
-                    "--lockstep, --no-avoidance and --seconds are options of `--hal mujoco`".into(),
+                DemoHal::Fake if lockstep || no_avoidance || free || seconds.is_some() => Err(
+                    "--lockstep, --no-avoidance, --free and --seconds are options of `--hal mujoco`"
+                        .into(),
                 ),
                 DemoHal::Fake => service_cmd::demo(scenario, out, prefix, config, control_args)
                     .map_err(|e| e.to_string()),
@@ -193,6 +200,7 @@ fn main() -> ExitCode {
                     raise_lockstep_priority: priority != Some(0),
                     lockstep,
                     no_avoidance,
+                    free,
                     seconds,
                     trigger,
                 })

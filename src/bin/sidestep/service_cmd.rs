@@ -493,6 +493,8 @@ pub struct MujocoDemoArgs {
     pub raise_lockstep_priority: bool,
     pub lockstep: bool,
     pub no_avoidance: bool,
+    /// Without the harness (the fall detector on).
+    pub free: bool,
     pub seconds: Option<f64>,
     pub trigger: sidestep::service::pacing::Trigger,
 }
@@ -515,6 +517,7 @@ pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), CmdError> {
             .unwrap_or_else(|| format!("sidestep_demo_mujoco_{}", std::process::id())),
         lockstep: a.lockstep,
         avoidance: !a.no_avoidance,
+        free: a.free,
         trigger: if a.lockstep {
             Trigger::Sensor
         } else {
@@ -523,12 +526,14 @@ pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), CmdError> {
         seconds: a.seconds,
         control_args: a.control_args,
         hal_args: Vec::new(),
+        gait_args: Vec::new(),
         raise_lockstep_priority: a.raise_lockstep_priority,
     };
     eprintln!(
-        "sidestep demo --hal mujoco: {} ({}, trigger {}, avoidance {}) over iceoryx2 prefix {}, writing to {}",
+        "sidestep demo --hal mujoco: {} ({}, {}, trigger {}, avoidance {}) over iceoryx2 prefix {}, writing to {}",
         options.scenario,
         if options.lockstep { "lockstep" } else { "real time" },
+        if options.free { "free" } else { "harness" },
         options.trigger,
         if options.avoidance { "on" } else { "off" },
         options.prefix,
@@ -549,6 +554,7 @@ pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), CmdError> {
         hal["contacts"],
         hal["max_landing_error_m"]
     );
+    println!("{}", sidestep::demo::walk_report::walk_report(&hal));
     for f in &report.figures {
         println!("figure: {}", f.display());
     }

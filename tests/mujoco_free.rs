@@ -1,0 +1,124 @@
+//! COMAN walking free in MuJoCo (no harness): the whole cross-legged plan in
+//! lockstep through the real processes (`demo::mujoco_graph`: the Python HAL,
+//! `gait --lockstep`, `control --trigger sensor`), and the HAL's fall detector
+//! firing on a robot pushed over (`python -m sidestep_hal.physics.falltest`,
+//! no IPC).
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::mujoco::{contact_ticks, count, number, run_free};
+use common::python::{python_env, Extras};
+use serde_json::Value;
+
+/// Every landing of the free walk within this of its plan. Measured: 2.9 to
+/// 30.9 mm (cross-legged, lockstep, free; the last, right step worst: by then
+/// the pelvis has turned 5 deg off its planned heading). In the harness the
+/// same steps land within 3.6 mm; 40 mm leaves a quarter of the worst as
+/// margin and is still less than half the foot's 90 mm width.
+const LANDING_TOLERANCE_M: f64 = 0.040;
+
+fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn cross_legged_walks_free_in_mujoco_without_falling_or_touching() {
+    // Process tests run one at a time (the README's contract).
+    let _serial = common::procs::serial();
+    let spec =
+        sidestep::gait::load_scenario_named(&sidestep::gait::scenarios_dir(), "cross_legged")
+            .unwrap();
+    let seconds = sidestep::demo::mujoco_graph::default_seconds(&spec).unwrap();
+    let r = run_free("free", "cross_legged", seconds);
+    let h = &r.hal;
+    eprintln!(
+        "{}\nwall {:.1} s",
+        sidestep::demo::walk_report::walk_report(h),
+        r.wall_s
+    );
+    assert_eq!(h["harness"], Value::Bool(false), "{}", h["harness"]);
+    // The fall detector ran and saw no fall: the whole plan was simulated.
+    let detector = &h["fall_detector"];
+    assert_eq!(detector["enabled"], Value::Bool(true), "{detector}");
+    assert!(number(detector, "min_pelvis_z_m") > 0.0, "{detector}");
+    assert!(number(detector, "max_tilt_deg") > 0.0, "{detector}");
+    assert!(h["fall"].is_null(), "fell: {}", h["fall"]);
+    let ticks = (seconds / 0.005).round() as u64;
+    assert_eq!(count(h, "ticks"), ticks, "{}", h["ticks"]);
+    // MuJoCo's judge: no leg-leg contact, neither between the controller's
+    // volumes nor between the URDF's leg meshes.
+    for key in ["capsule:leg_leg", "mesh:leg_leg"] {
+        assert_eq!(contact_ticks(h, key), 0, "{key}: {}", h["contacts"]);
+    }
+    // Every planned step landed, each within the tolerance of its plan.
+    let plan_steps = spec.footsteps.steps.len() + usize::from(spec.footsteps.closing_step);
+    let landings = h["landings"].as_array().unwrap();
+    assert_eq!(landings.len(), plan_steps, "{landings:?}");
+    for l in landings {
+        assert!(number(l, "error_m") <= LANDING_TOLERANCE_M, "{l}");
+    }
+    // The per-step metrics: one per step, each touchdown measured, the landing
+    // impact a real force, the heading and tilt measured.
+    let steps = h["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), plan_steps, "{steps:?}");
+    for s in steps {
+        assert!(s["touchdown_measured_s"].is_f64(), "{s}");
+        assert!(number(s, "peak_vertical_force_n") > 50.0, "{s}");
+        assert!(s["heading_drift_at_landing_rad"].is_f64(), "{s}");
+        assert!(number(s, "max_tilt_deg") < 10.0, "{s}");
+    }
+    // The robot always stands on a foot: a ZMP every tick, never far outside
+    // its support polygon (a tipping foot puts it on the polygon's edge).
+    let walk = &h["walk"];
+    assert_eq!(count(walk, "zmp_valid_ticks"), ticks, "{walk}");
+    assert!(number(walk, "min_zmp_margin_m") > -0.010, "{walk}");
+    let steps_csv = std::fs::read_to_string(r.out.join("hal_steps.csv")).unwrap();
+    assert_eq!(steps_csv.lines().count(), plan_steps + 1, "{steps_csv}");
+    let log = std::fs::read_to_string(r.out.join("hal_log.csv")).unwrap();
+    let header = log.lines().next().unwrap();
+    for col in ["measured_zmp_x_m", "measured_zmp_y_m", "zmp_margin_m"] {
+        assert!(header.split(',').any(|c| c == col), "{col}");
+    }
+    std::fs::remove_dir_all(&r.out).ok();
+}
+
+#[test]
+fn the_fall_detector_reports_a_robot_pushed_over() {
+    let env = python_env(Extras::Mujoco);
+    let scratch = common::mujoco::out_dir("falltest");
+    let out = Command::new(&env.python)
+        .args(["-m", "sidestep_hal.physics.falltest", "--config"])
+        .arg(repo().join("config/coman.toml"))
+        .arg("--out")
+        .arg(&scratch)
+        .current_dir(&scratch)
+        .env_remove("PYTHONPATH")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "falltest failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    eprintln!("{v}");
+    // Standing free, the detector stays quiet.
+    assert!(v["standing"]["fall"].is_null(), "{v}");
+    // Pushed over, it reports the fall with its time, tick and reason.
+    let fall = &v["pushed"]["fall"];
+    assert!(fall.is_object(), "no fall reported: {v}");
+    assert!(number(fall, "time_s") > 0.0, "{fall}");
+    assert!(count(fall, "tick") > 0, "{fall}");
+    assert!(
+        number(fall, "tilt_deg") > 30.0 || number(fall, "pelvis_z_m") < 0.30,
+        "{fall}"
+    );
+    assert!(fall["reason"].as_str().is_some_and(|s| !s.is_empty()));
+    // And the HAL's log writes it into hal_summary.json.
+    assert_eq!(&v["summary_fall"], fall, "{v}");
+    assert_eq!(v["summary_fall_detector"]["enabled"], Value::Bool(true));
+    std::fs::remove_dir_all(scratch).ok();
+}
