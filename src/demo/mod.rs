@@ -2,8 +2,10 @@
 //! processes, and the MuJoCo figures against the in-process scenario run. It sits
 //! above both `service` and `scenario`, the only module that uses both.
 
+pub mod mujoco_batch;
 pub mod mujoco_figures;
 pub mod mujoco_graph;
+pub mod mujoco_zmp_figure;
 mod process;
 mod run;
 pub mod walk_report;

@@ -187,12 +187,13 @@ pub fn run_mujoco_demo(
         },
         stop,
     )?;
-    let figures = kinematic_comparison(&spec, options, &graph.control_config)?;
+    let (kin, _, _) = kinematic_run(&spec, options.avoidance, &graph.control_config)?;
+    let figures = mujoco_figures(&kin, &options.out)?;
     Ok(MujocoDemoReport { graph, figures })
 }
 
 /// A scenario by name (config/scenarios) or file.
-fn resolve_scenario(arg: &str) -> Result<crate::gait::ScenarioSpec, String> {
+pub(crate) fn resolve_scenario(arg: &str) -> Result<crate::gait::ScenarioSpec, String> {
     let path = Path::new(arg);
     if path.is_file() {
         crate::gait::load_scenario(path)
@@ -202,12 +203,20 @@ fn resolve_scenario(arg: &str) -> Result<crate::gait::ScenarioSpec, String> {
     .map_err(|e| e.to_string())
 }
 
-/// The same scenario on the kinematic plant (in process), and the figures.
-fn kinematic_comparison(
+/// The same scenario on the kinematic plant (in process, with the run's
+/// controller config): the run, the model and the loaded config it used.
+pub(crate) fn kinematic_run(
     spec: &crate::gait::ScenarioSpec,
-    options: &MujocoDemoOptions,
+    avoidance: bool,
     control_config: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<
+    (
+        crate::scenario::ScenarioRun,
+        crate::control::ControllerModel,
+        crate::config::LoadedConfig,
+    ),
+    String,
+> {
     use crate::scenario::{run_scenario, RunOptions};
     let loaded =
         crate::config::load_controller_config(control_config).map_err(|e| e.to_string())?;
@@ -216,19 +225,30 @@ fn kinematic_comparison(
         spec,
         &model,
         RunOptions {
-            avoidance: options.avoidance,
+            avoidance,
             ..RunOptions::default()
         },
     )?;
-    let trace = super::mujoco_figures::HalTrace::read(&options.out)?;
-    let stem = format!(
-        "{}{}",
-        spec.name,
-        if options.avoidance {
-            ""
-        } else {
-            "_no_avoidance"
-        }
-    );
-    super::mujoco_figures::write_mujoco_figures(&options.out, &stem, &trace, &run, &run.obstacles)
+    Ok((run, model, loaded))
+}
+
+/// The MuJoCo figures of the run in `out` against the kinematic run `kin`: top
+/// view, heights and ZMP (with the gait's reference ZMP when `out` holds a
+/// `gait_log.csv`), named after `kin` (`<scenario>[_no_avoidance]_mujoco_*`).
+pub(crate) fn mujoco_figures(
+    kin: &crate::scenario::ScenarioRun,
+    out: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let trace = super::mujoco_figures::HalTrace::read(out)?;
+    let stem = crate::scenario::file_stem(kin);
+    let mut figures =
+        super::mujoco_figures::write_mujoco_figures(out, &stem, &trace, kin, &kin.obstacles)?;
+    let reference = super::mujoco_figures::GaitZmpLog::read(out);
+    figures.extend(super::mujoco_zmp_figure::write_zmp_figure(
+        out,
+        &stem,
+        &trace,
+        reference.as_ref(),
+    )?);
+    Ok(figures)
 }

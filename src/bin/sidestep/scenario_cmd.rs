@@ -11,14 +11,40 @@ use sidestep::gait::{
 use sidestep::scenario::{run_scenario, write_outputs, RunOptions, ScenarioRun};
 use sidestep::sim::Tracking;
 
+/// The plant of `sidestep scenario`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ScenarioHal {
+    /// In process, the kinematic plant.
+    Kinematic,
+    /// The MuJoCo HAL in lockstep (real processes), each beside the kinematic run.
+    Mujoco,
+}
+
 /// `sidestep scenario`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct ScenarioArgs {
     /// Scenario name (config/scenarios/) or file.
     pub scenario: Option<String>,
-    /// All four, each with and without avoidance.
+    /// All four, each with and without avoidance (`--hal mujoco`: with, or
+    /// without given `--no-avoidance`).
     #[arg(long)]
     pub all: bool,
+    /// The plant: `kinematic` (in process) or `mujoco` (the MuJoCo HAL in lockstep
+    /// beside the kinematic run: one directory per scenario in --out and a summary
+    /// table, `mujoco_summary.{md,json}`).
+    #[arg(long, default_value = "kinematic")]
+    pub hal: ScenarioHal,
+    /// `--hal mujoco`: without the harness (the robot on its own feet; the HAL's
+    /// fall detector ends a run that falls).
+    #[arg(long)]
+    pub free: bool,
+    /// `--hal mujoco`: passed to `control --core` (-1: unpinned).
+    #[arg(long, allow_hyphen_values = true)]
+    pub core: Option<i64>,
+    /// `--hal mujoco`: passed to `control --priority` (0: default scheduler, and
+    /// the HAL and gait stay normal too).
+    #[arg(long)]
+    pub priority: Option<i32>,
     /// Switch the collision rows (and eq 31) off.
     #[arg(long)]
     pub no_avoidance: bool,
@@ -56,6 +82,12 @@ pub fn resolve_scenario(arg: &str) -> Result<ScenarioSpec, String> {
 }
 
 pub fn run(args: ScenarioArgs) -> Result<(), String> {
+    if args.hal == ScenarioHal::Mujoco {
+        return run_mujoco(args);
+    }
+    if args.free || args.core.is_some() || args.priority.is_some() {
+        return Err("--free, --core and --priority are options of `--hal mujoco`".into());
+    }
     let config_path = args.config.clone().unwrap_or_else(default_config_path);
     let loaded = load_controller_config(&config_path).map_err(|e| e.to_string())?;
     let names: Vec<String> = match (&args.scenario, args.all) {
@@ -147,6 +179,52 @@ fn run_one(
         files.len()
     );
     Ok(run)
+}
+
+/// `sidestep scenario --hal mujoco`.
+fn run_mujoco(args: ScenarioArgs) -> Result<(), String> {
+    use sidestep::demo::mujoco_batch::{run_mujoco_batch, MujocoBatchOptions};
+    if args.lag_ms.is_some() || args.mcap.is_some() || args.config.is_some() {
+        return Err("--lag-ms, --mcap and --config are options of the kinematic plant (the MuJoCo runs use config/coman_lockstep.toml)".into());
+    }
+    let scenarios = match (&args.scenario, args.all) {
+        (_, true) => list_scenarios(&scenarios_dir()),
+        (Some(s), false) => {
+            resolve_scenario(s)?;
+            vec![s.clone()]
+        }
+        (None, false) => return Err("name a scenario, or pass --all".into()),
+    };
+    let mut control_args = Vec::new();
+    if let Some(c) = args.core {
+        control_args.extend(["--core".to_string(), c.to_string()]);
+    }
+    if let Some(p) = args.priority {
+        control_args.extend(["--priority".to_string(), p.to_string()]);
+    }
+    let stop = sidestep::rt::install_shutdown_handler();
+    let report = run_mujoco_batch(
+        &MujocoBatchOptions {
+            scenarios,
+            out: args.out.clone(),
+            avoidance: !args.no_avoidance,
+            free: args.free,
+            figures: !args.no_figures,
+            control_args,
+            hal_args: Vec::new(),
+            gait_args: Vec::new(),
+            // Never above the controller: with `--priority 0` all stay normal.
+            raise_lockstep_priority: args.priority != Some(0),
+        },
+        stop,
+    )?;
+    println!("{}", report.table);
+    println!(
+        "summary: {} and {}",
+        report.markdown.display(),
+        report.json.display()
+    );
+    Ok(())
 }
 
 /// `file` itself for a single run; `<stem>_<run stem>.<ext>` beside it when
