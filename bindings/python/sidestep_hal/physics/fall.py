@@ -56,9 +56,9 @@ class FallDetector:
         tilt = tilt_deg(*[float(v) for v in pelvis_q])
         reasons = []
         if z < self.min_pelvis_z_m:
-            reasons.append(f"pelvis z {z:.3f} m < {self.min_pelvis_z_m:.3f} m")
+            reasons.append(f"pelvis z {z:.4f} m < {self.min_pelvis_z_m:.4f} m")
         if tilt > self.max_tilt_deg:
-            reasons.append(f"pelvis tilt {tilt:.1f} deg > {self.max_tilt_deg:.1f} deg")
+            reasons.append(f"pelvis tilt {tilt:.2f} deg > {self.max_tilt_deg:.2f} deg")
         if not reasons:
             return False
         self.fall = {"time_s": float(time_s), "tick": int(tick), "reason": "; ".join(reasons),

@@ -83,6 +83,7 @@ class HalLog:
                  "min_mesh_leg_leg_m", "min_mesh_leg_obstacle_m",
                  "target_fault_flags", "target_solve_path"]
         cols += [f"servo_torque_n_m:{n}" for n in j]
+        cols += ["measured_zmp_x_m", "measured_zmp_y_m"]
         return cols
 
     def record(self, tick, time_s, gait, meas, setpoint, target, ref_soles, ref_pelvis,
@@ -112,6 +113,7 @@ class HalLog:
                 -1 if target is None else int(target.fault_flags) & ~WALL_CLOCK_FLAGS,
                 -1 if target is None else int(target.solve_path)]
         row += meas.servo_torque_n_m.tolist()
+        row += [meas.zmp_world[0], meas.zmp_world[1]]
         self.rows.append(row)
         for key, dist in md.items():
             if dist < self.min_distance_m.get(key, float("inf")):
@@ -188,12 +190,10 @@ class HalLog:
         os.makedirs(out_dir, exist_ok=True)
         with open(os.path.join(out_dir, "hal_log.csv"), "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(self.header() + ["measured_zmp_x_m", "measured_zmp_y_m",
-                                        "zmp_margin_m"])
-            zmp = self.analysis()[0]
-            for r, z in zip(self.rows, zmp):
-                w.writerow([v if isinstance(v, int) else _num(v) for v in r]
-                           + [_num(v) for v in z])
+            w.writerow(self.header() + ["zmp_margin_m"])
+            margins = self.analysis()[0]
+            for r, m in zip(self.rows, margins):
+                w.writerow([v if isinstance(v, int) else _num(v) for v in r] + [_num(m)])
         with open(os.path.join(out_dir, "hal_contacts.csv"), "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["tick", "time_s", "set", "kind", "geom1", "geom2", "body1", "body2",

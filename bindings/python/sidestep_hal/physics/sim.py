@@ -18,6 +18,9 @@ from .harness import Harness, Pose, quat_conj, quat_mul, rotation_vector
 
 #: Substeps per control tick (5 ms / 1 ms).
 SUBSTEPS = 5
+#: Below this vertical force on the feet in contact the robot is in the air (or
+#: falling): no ZMP (3 % of COMAN's 314 N weight).
+ZMP_MIN_FORCE_N = 10.0
 INTERPOLATE = True
 
 
@@ -42,6 +45,10 @@ class Measurement:
     #: per leg joint, the servo's torque (N m) over the last physics step (logged
     #: only: a robot's HAL would read it from the motor currents)
     servo_torque_n_m: np.ndarray
+    #: the measured ZMP on the floor (z = 0), world (x, y, m), and the vertical
+    #: force it is taken over (N): from the wrenches of the feet in contact and
+    #: pushed on; nan when they carry less than ``ZMP_MIN_FORCE_N`` (logged only)
+    zmp_world: tuple = (math.nan, math.nan, 0.0)
 
 
 @dataclass
@@ -66,6 +73,35 @@ def _cross_rows(a, b):
     for (a0, a1, a2), (b0, b1, b2) in zip(a.tolist(), b.tolist()):
         out.append([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
     return np.array(out)
+
+
+def zmp_on_floor(soles, rotations, forces, torques, touching):
+    """The ZMP on the floor plane z = 0 (world x, y) and the vertical force (N)
+    of the feet ``touching``: each foot's ground-on-foot wrench (sole axes, about
+    the sole) turned into the world (rotation rows ``rotations``, row-major 3x3)
+    and moved to the world origin; the ZMP is where the summed moment has no
+    horizontal part: x = -M_y / F_z, y = M_x / F_z. A foot pulling (world fz <=
+    0: the foot's own inertia at lift-off) carries nothing and is left out.
+    Exact for tilted feet too (the foot rolling on an edge). Plain floats."""
+    fz_sum = mx = my = 0.0
+    for (px, py, pz), r, (fx, fy, fz), (tx, ty, tz), on in zip(soles, rotations, forces,
+                                                              torques, touching):
+        if not on:
+            continue
+        wfx = r[0] * fx + r[1] * fy + r[2] * fz
+        wfy = r[3] * fx + r[4] * fy + r[5] * fz
+        wfz = r[6] * fx + r[7] * fy + r[8] * fz
+        if wfz <= 0.0:
+            continue
+        wtx = r[0] * tx + r[1] * ty + r[2] * tz
+        wty = r[3] * tx + r[4] * ty + r[5] * tz
+        # moment about the origin: M + p x F (x and y parts)
+        mx += wtx + py * wfz - pz * wfy
+        my += wty + pz * wfx - px * wfz
+        fz_sum += wfz
+    if fz_sum < ZMP_MIN_FORCE_N:
+        return (math.nan, math.nan, fz_sum)
+    return (-my / fz_sum, mx / fz_sum, fz_sum)
 
 
 def _geom_class(name):
@@ -294,6 +330,7 @@ class ComanSim:
         soles = d.site_xpos[self._sole_sites]
         r = d.site_xmat[self._sole_sites]
         quat = sd[self._imu_quat_idx]
+        contact = self._foot_contacts()
         return Measurement(
             q_rad=d.qpos[cm.qpos_adr],
             qdot_rad_s=d.qvel[cm.dof_adr],
@@ -302,11 +339,13 @@ class ComanSim:
             pelvis_acceleration_m_s2=sd[self._imu_acc_idx],
             sole_force_n=forces,
             sole_torque_n_m=torques,
-            foot_contact=self._foot_contacts(),
+            foot_contact=contact,
             world_p_pelvis_m=np.array(d.xpos[cm.pelvis_body]),
             world_p_sole_m=np.array(soles),
             world_yaw_sole_rad=np.arctan2(r[:, 3], r[:, 0]),
             servo_torque_n_m=np.array(d.actuator_force[cm.actuator_ids]),
+            zmp_world=zmp_on_floor(soles.tolist(), r.tolist(), forces.tolist(), torques.tolist(),
+                                   contact),
         )
 
     # -- judge ----------------------------------------------------------

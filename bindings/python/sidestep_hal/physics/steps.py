@@ -9,13 +9,15 @@ loop pays nothing for it.
 
 Definitions:
 
-- measured ZMP: the fz-weighted centre of pressure of the feet in contact
-  (MuJoCo contact flag) and pushed on (fz > 0), in the world. Each foot's wrench is the ground's push
-  about its sole, sole axes; its CoP on the sole plane is (-ty/fz, tx/fz), so
-  fz * CoP = fz * sole + R(yaw) (-ty, tx): well conditioned however small fz.
-  Valid when the feet in contact carry at least ``MIN_ZMP_FORCE_N``.
+- measured ZMP: logged each tick by the HAL (``sim.zmp_on_floor``: the wrenches
+  of the feet in contact and pushed on, in the world, the point of the floor
+  where their moment has no horizontal part; nan when they carry less than
+  ``sim.ZMP_MIN_FORCE_N``).
 - support polygon: the convex hull of the foot rectangles (the physics model's
-  foot boxes, 0.14 x 0.09 m, x -0.06 .. 0.08 m about the sole) of those feet; margin: the ZMP's signed distance to it (+ inside).
+  foot boxes, 0.14 x 0.09 m, x -0.06 .. 0.08 m about the sole, turned by the
+  sole's yaw) of those feet; margin: the ZMP's signed distance to it (+ inside).
+  A foot rolling on its edge puts the ZMP on the polygon's edge; a tilted foot
+  or one standing on an obstacle can put it a little outside.
 - a step: one swing of the reference (single support, one step index), from its
   first single-support tick to the next swing's first (or the run's end), so it
   holds the swing and the double support after it. Planned touchdown: the
@@ -30,12 +32,10 @@ Definitions:
 import math
 
 from . import model as model_mod
+from . import sim as sim_mod
 from .fall import tilt_deg, yaw_rad
 
 LEGS = ("left", "right")
-#: Below this total vertical force on the feet in contact the robot is in the
-#: air (or falling): no ZMP (3 % of COMAN's 314 N weight).
-MIN_ZMP_FORCE_N = 10.0
 #: The landing impact's window after the measured touchdown: an impact peak
 #: lasts tens of ms; the weight shifting onto the foot afterwards is slower.
 IMPACT_WINDOW_S = 0.1
@@ -106,29 +106,21 @@ class _Cols:
         return self.i[name]
 
 
-def tick_zmp(row, c):
-    """(x, y, margin_m, total_fz_n) of one row; nan when no valid ZMP."""
-    fz_sum = mx = my = 0.0
+def tick_margin(row, c):
+    """The logged ZMP's margin (m) to the support polygon of one row; nan without
+    a ZMP."""
+    zx, zy = row[c["measured_zmp_x_m"]], row[c["measured_zmp_y_m"]]
+    if not (math.isfinite(zx) and math.isfinite(zy)):
+        return math.nan
     rects = []
     for leg in LEGS:
-        fz = row[c[f"force_n:{leg}:z"]]
-        # A foot touching but pulling (the F/T reads the foot's own inertia in
-        # motion: a few N at lift-off) carries nothing.
-        if not row[c[f"contact:{leg}"]] or fz <= 0.0:
-            continue
-        x, y = row[c[f"sole_x_m:{leg}"]], row[c[f"sole_y_m:{leg}"]]
-        yaw = row[c[f"sole_yaw_rad:{leg}"]]
-        tx, ty = row[c[f"torque_n_m:{leg}:x"]], row[c[f"torque_n_m:{leg}:y"]]
-        cs, sn = math.cos(yaw), math.sin(yaw)
-        # fz * CoP, world: fz * sole + R(yaw) (-ty, tx)
-        mx += fz * x + cs * -ty - sn * tx
-        my += fz * y + sn * -ty + cs * tx
-        fz_sum += fz
-        rects += foot_rectangle(x, y, yaw)
-    if fz_sum < MIN_ZMP_FORCE_N:
-        return math.nan, math.nan, math.nan, fz_sum
-    zx, zy = mx / fz_sum, my / fz_sum
-    return zx, zy, signed_distance(convex_hull(rects), (zx, zy)), fz_sum
+        # The feet the ZMP was taken over (in contact, pushed on).
+        if row[c[f"contact:{leg}"]] and row[c[f"force_n:{leg}:z"]] > 0.0:
+            rects += foot_rectangle(row[c[f"sole_x_m:{leg}"]], row[c[f"sole_y_m:{leg}"]],
+                                    row[c[f"sole_yaw_rad:{leg}"]])
+    if not rects:
+        return math.nan
+    return signed_distance(convex_hull(rects), (zx, zy))
 
 
 def _swings(rows, c):
@@ -168,10 +160,10 @@ def _max(values):
 
 
 def analyse(header, rows, landings, period_s):
-    """Per tick: [(zmp_x, zmp_y, margin)]; per step: a list of dicts; the whole
-    run: a dict (see the module doc). ``landings`` are HalLog's tuples."""
+    """Per tick: the ZMP margin (m); per step: a list of dicts; the whole run: a
+    dict (see the module doc). ``landings`` are HalLog's tuples."""
     c = _Cols(header)
-    zmp = [tick_zmp(r, c) for r in rows]
+    margin = [tick_margin(r, c) for r in rows]
     tilt = [tilt_deg(r[c["pelvis_qw"]], r[c["pelvis_qx"]], r[c["pelvis_qy"]], r[c["pelvis_qz"]])
             for r in rows]
     heading = [wrap(yaw_rad(r[c["pelvis_qw"]], r[c["pelvis_qx"]], r[c["pelvis_qy"]],
@@ -211,7 +203,7 @@ def analyse(header, rows, landings, period_s):
             "measured_x_m": _num(landing[6]) if landing else None,
             "measured_y_m": _num(landing[7]) if landing else None,
             "peak_vertical_force_n": _num(peak),
-            "min_zmp_margin_m": _num(_min([zmp[k][2] for k in window])),
+            "min_zmp_margin_m": _num(_min([margin[k] for k in window])),
             "heading_drift_at_landing_rad": (_num(heading[planned_k]) if planned_k is not None
                                              else None),
             "max_tilt_deg": _num(_max([tilt[k] for k in window])),
@@ -230,18 +222,19 @@ def analyse(header, rows, landings, period_s):
         "max_heading_drift_rad": _num(worst_heading),
         "final_heading_drift_rad": _num(heading[-1]) if heading else None,
         "max_tilt_deg": _num(_max(tilt)),
-        "min_zmp_margin_m": _num(_min([z[2] for z in zmp])),
-        "zmp_valid_ticks": sum(1 for z in zmp if math.isfinite(z[2])),
+        "min_zmp_margin_m": _num(_min(margin)),
+        "zmp_valid_ticks": sum(1 for m in margin if math.isfinite(m)),
         "peak_vertical_force_n": _num(_max([s["peak_vertical_force_n"] or math.nan
                                             for s in steps])),
         "max_abs_touchdown_delay_s": _num(_max([abs(s["touchdown_delay_s"]) for s in steps
                                                 if s["touchdown_delay_s"] is not None])),
         "final_footprints": final,
-        "definitions": {"min_zmp_force_n": MIN_ZMP_FORCE_N, "impact_window_s": IMPACT_WINDOW_S,
+        "definitions": {"min_zmp_force_n": sim_mod.ZMP_MIN_FORCE_N,
+                        "impact_window_s": IMPACT_WINDOW_S,
                         "foot_rectangle_x_m": list(model_mod.FOOT_BOX_X_M),
                         "foot_rectangle_half_y_m": model_mod.FOOT_BOX_HALF_Y_M},
     }
-    return [(z[0], z[1], z[2]) for z in zmp], steps, whole
+    return margin, steps, whole
 
 
 STEP_COLUMNS = ("step_index", "leg", "swing_start_s", "touchdown_planned_s",
