@@ -1,8 +1,8 @@
 //! COMAN walking free in MuJoCo (no harness): the whole cross-legged plan in
 //! lockstep through the real processes (`demo::mujoco_graph`: the Python HAL,
 //! `gait --lockstep`, `control --trigger sensor`), and the HAL's fall detector
-//! firing on a robot pushed over (`python -m sidestep_hal.physics.falltest`,
-//! no IPC).
+//! firing on a robot pushed over and its ZMP on wrenches with a known answer
+//! (`python -m sidestep_hal.physics.falltest`, no IPC).
 
 mod common;
 
@@ -85,6 +85,14 @@ fn cross_legged_walks_free_in_mujoco_without_falling_or_touching() {
     std::fs::remove_dir_all(&r.out).ok();
 }
 
+/// `v` as an (x, y) pair.
+fn xy(v: &Value) -> [f64; 2] {
+    [0, 1].map(|i| {
+        v[i].as_f64()
+            .unwrap_or_else(|| panic!("not an (x, y) pair: {v}"))
+    })
+}
+
 #[test]
 fn the_fall_detector_reports_a_robot_pushed_over() {
     let env = python_env(Extras::Mujoco);
@@ -120,5 +128,25 @@ fn the_fall_detector_reports_a_robot_pushed_over() {
     // And the HAL's log writes it into hal_summary.json.
     assert_eq!(&v["summary_fall"], fall, "{v}");
     assert_eq!(v["summary_fall_detector"]["enabled"], Value::Bool(true));
+    // The measured ZMP: exact on a flat foot, two feet, a foot tilted on its
+    // toe edge (a yaw-only projection would be 1.2 mm off there), a pulling
+    // foot left out, none in the air; the margin + inside, - outside.
+    let zmp = &v["zmp"];
+    for case in ["flat", "two_feet", "tilted_on_toe", "pulling_foot_left_out"] {
+        let (got, want) = (xy(&zmp[case]["zmp"]), xy(&zmp[case]["expected"]));
+        assert!(
+            (got[0] - want[0]).abs() < 1e-9 && (got[1] - want[1]).abs() < 1e-9,
+            "{case}: {got:?} vs {want:?}"
+        );
+    }
+    assert_eq!(zmp["airborne_is_nan"], Value::Bool(true), "{zmp}");
+    assert!(
+        (number(zmp, "margin_centre_m") - 0.045).abs() < 1e-12,
+        "{zmp}"
+    );
+    assert!(
+        (number(zmp, "margin_beyond_toe_m") + 0.010).abs() < 1e-12,
+        "{zmp}"
+    );
     std::fs::remove_dir_all(scratch).ok();
 }

@@ -1,6 +1,6 @@
-"""Checks of the fall detector without any IPC, printed as JSON for
-``tests/mujoco_free.rs`` (``python -m sidestep_hal.physics.falltest --config
-config/coman.toml``):
+"""Checks of the fall detector and of the walking metrics' geometry without
+any IPC, printed as JSON for ``tests/mujoco_free.rs`` (``python -m
+sidestep_hal.physics.falltest --config config/coman.toml --out DIR``):
 
 - the robot standing free (no harness) at the stance for 1 s, servos holding
   it: the detector stays quiet (it must not end a good run);
@@ -8,11 +8,16 @@ config/coman.toml``):
   beyond what its 0.09 m wide feet resist): it topples and the detector reports
   the fall (time, tick, reason, pelvis height, tilt);
 - that fall goes through the HAL's log into ``hal_summary.json`` (written to a
-  scratch directory given by ``--out``), as the HAL writes it.
+  scratch directory given by ``--out``), as the HAL writes it;
+- the measured ZMP and its margin on wrenches with a known answer: a flat foot's
+  centre of pressure, two feet, a foot tilted 10 deg rolling on its toe edge (the
+  ZMP is that edge on the floor), a pulling foot left out, the margin of a
+  foot's centre (its half width) and of a point beyond its toe (negative).
 """
 
 import argparse
 import json
+import math
 import os
 
 import numpy as np
@@ -22,7 +27,8 @@ from .fall import FallDetector
 from .harness import Pose
 from .log import HalLog
 from .model import ComanModel
-from .sim import ComanSim
+from .sim import ComanSim, zmp_on_floor
+from .steps import convex_hull, foot_rectangle, signed_distance
 
 #: The push: 300 N for 0.2 s is a 60 N s impulse on a 32 kg robot, 1.9 m/s
 #: sideways at the pelvis.
@@ -55,6 +61,55 @@ def run(cm, seconds, push_n):
     return detector, lowest
 
 
+def _rot_y(a):
+    """Row-major rotation about y by ``a`` (rad)."""
+    c, s = math.cos(a), math.sin(a)
+    return [c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c]
+
+
+def _sole_wrench(rot, sole, point, force):
+    """The ground-on-foot wrench in sole axes about the sole of a world force
+    ``force`` acting at the world ``point``: (f, tau) = R^T (F, (p - sole) x F)."""
+    r = [(p - q) for p, q in zip(point, sole)]
+    m = [r[1] * force[2] - r[2] * force[1], r[2] * force[0] - r[0] * force[2],
+         r[0] * force[1] - r[1] * force[0]]
+    to_sole = lambda v: [sum(rot[3 * i + k] * v[i] for i in range(3)) for k in range(3)]
+    return to_sole(force), to_sole(m)
+
+
+def zmp_checks():
+    """ZMP and margin on wrenches with a known answer (see the module doc)."""
+    flat = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    one = zmp_on_floor([[0.3, 0.1, 0.0]], [flat], [[0.0, 0.0, 300.0]],
+                       [[300.0 * 0.01, -300.0 * 0.05, 0.0]], [True])
+    two = zmp_on_floor([[0.0, 0.1, 0.0], [0.2, -0.1, 0.0]], [flat, flat],
+                       [[0.0, 0.0, 100.0], [0.0, 0.0, 300.0]], [[0.0] * 3, [0.0] * 3],
+                       [True, True])
+    # Tilted 10 deg nose down about y, standing on its toe edge (sole x 0.08) at
+    # the floor: the sole origin is above the floor behind the toe.
+    tilt = math.radians(10.0)
+    rot = _rot_y(tilt)
+    toe = [0.5, 0.02, 0.0]
+    sole = [toe[0] - 0.08 * math.cos(tilt), toe[1], 0.08 * math.sin(tilt)]
+    f, tau = _sole_wrench(rot, sole, toe, [0.0, 0.0, 250.0])
+    tilted = zmp_on_floor([sole], [rot], [f], [tau], [True])
+    pulling = zmp_on_floor([[0.0, 0.0, 0.0], [0.2, 0.0, 0.0]], [flat, flat],
+                           [[0.0, 0.0, -5.0], [0.0, 0.0, 100.0]], [[0.0] * 3, [0.0] * 3],
+                           [True, True])
+    airborne = zmp_on_floor([[0.0, 0.0, 0.0]], [flat], [[0.0, 0.0, 5.0]], [[0.0] * 3],
+                            [True])
+    hull = convex_hull(foot_rectangle(0.3, 0.1, 0.0))
+    return {
+        "flat": {"zmp": one[:2], "expected": [0.35, 0.11]},
+        "two_feet": {"zmp": two[:2], "expected": [0.15, -0.05]},
+        "tilted_on_toe": {"zmp": tilted[:2], "expected": toe[:2]},
+        "pulling_foot_left_out": {"zmp": pulling[:2], "expected": [0.2, 0.0]},
+        "airborne_is_nan": all(math.isnan(v) for v in airborne[:2]),
+        "margin_centre_m": signed_distance(hull, (0.31, 0.1)),
+        "margin_beyond_toe_m": signed_distance(hull, (0.3 + 0.08 + 0.01, 0.1)),
+    }
+
+
 def main(argv=None):
     p = argparse.ArgumentParser()
     p.add_argument("--config", required=True)
@@ -79,6 +134,7 @@ def main(argv=None):
         "summary_fall": written.get("fall"),
         "summary_fall_detector": written.get("fall_detector"),
         "summary_ticks": summary["ticks"],
+        "zmp": zmp_checks(),
     }))
 
 
