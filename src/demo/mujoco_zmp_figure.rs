@@ -10,6 +10,7 @@
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -43,6 +44,31 @@ fn finite_runs(points: impl Iterator<Item = (f64, f64)>) -> Vec<Vec<(f64, f64)>>
     }
     runs.retain(|r| !r.is_empty());
     runs
+}
+
+/// A black line through the finite `points`, broken where they are not, with
+/// `label` in the legend once. One pixel wide: plotters' bitmap backend draws
+/// a vertical segment of a wider line (the ZMP jumps at a touchdown) as a stray
+/// line across the whole figure.
+fn draw_with_gaps<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: impl Iterator<Item = (f64, f64)>,
+    label: &str,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    for (i, run) in finite_runs(points).into_iter().enumerate() {
+        let s = chart.draw_series(std::iter::once(PathElement::new(
+            run,
+            BLACK.stroke_width(1),
+        )))?;
+        if i == 0 {
+            s.label(label)
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        }
+    }
+    Ok(())
 }
 
 /// The time axis: the gait's time where logged, else the HAL's.
@@ -116,22 +142,11 @@ where
                 vec![(t_range.start, 0.0), (t_range.end, 0.0)],
                 BLACK.stroke_width(1),
             )))?;
-            for (i, run) in finite_runs(t.iter().zip(&h.zmp_margin_m).map(|(t, m)| (*t, m * 1e3)))
-                .into_iter()
-                .enumerate()
-            {
-                // One pixel wide: plotters' bitmap backend draws a vertical
-                // segment of a wider line (the ZMP jumps at a touchdown) as a
-                // stray line across the whole figure.
-                let s = chart.draw_series(std::iter::once(PathElement::new(
-                    run,
-                    BLACK.stroke_width(1),
-                )))?;
-                if i == 0 {
-                    s.label("margin of the measured ZMP to the support polygon")
-                        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-                }
-            }
+            draw_with_gaps(
+                &mut chart,
+                t.iter().zip(&h.zmp_margin_m).map(|(t, m)| (*t, m * 1e3)),
+                "margin of the measured ZMP to the support polygon",
+            )?;
         } else {
             for leg in 0..2 {
                 let colour = LEG_COLOURS[leg];
@@ -160,22 +175,11 @@ where
                     .label("reference ZMP (gait_log.csv)")
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], REFERENCE));
             }
-            for (i, run) in finite_runs(t.iter().zip(&h.zmp_m).map(|(t, z)| (*t, z[axis])))
-                .into_iter()
-                .enumerate()
-            {
-                // One pixel wide: plotters' bitmap backend draws a vertical
-                // segment of a wider line (the ZMP jumps at a touchdown) as a
-                // stray line across the whole figure.
-                let s = chart.draw_series(std::iter::once(PathElement::new(
-                    run,
-                    BLACK.stroke_width(1),
-                )))?;
-                if i == 0 {
-                    s.label("measured ZMP, MuJoCo")
-                        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-                }
-            }
+            draw_with_gaps(
+                &mut chart,
+                t.iter().zip(&h.zmp_m).map(|(t, z)| (*t, z[axis])),
+                "measured ZMP, MuJoCo",
+            )?;
         }
         if text {
             chart
@@ -214,4 +218,42 @@ pub fn write_zmp_figure(
             .map_err(|e| format!("{}: {e}", png_path.display()))?;
     }
     Ok(vec![svg_path, png_path])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_gait_log_is_read_when_present_and_gaps_break_the_line() {
+        let dir = std::env::temp_dir().join(format!("sidestep-zmp-figure-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let _ = std::fs::remove_file(dir.join("gait_log.csv"));
+        assert!(GaitZmpLog::read(&dir).is_none());
+        // The stabiliser's log (`sidestep gait --log`): only three columns are used.
+        std::fs::write(
+            dir.join("gait_log.csv"),
+            "tick,time_s,support_planned,support_measured,zmp_ref_x_m,zmp_ref_y_m,\
+             zmp_measured_x_m,zmp_measured_y_m,zmp_valid,normal_force_n,com_offset_x_m,\
+             com_offset_y_m,com_offset_z_m,pelvis_roll_measured_rad,pelvis_pitch_measured_rad\n\
+             0,0.0,0,0,0.02,0.0,0.021,0.001,1,314.0,0,0,0,0,0\n\
+             1,0.005,0,0,0.025,-0.01,nan,nan,0,0.0,0,0,0,0,0\n",
+        )
+        .unwrap();
+        let log = GaitZmpLog::read(&dir).unwrap();
+        assert_eq!(log.time_s, vec![0.0, 0.005]);
+        assert_eq!(log.zmp_ref_m, vec![[0.02, 0.0], [0.025, -0.01]]);
+        std::fs::remove_dir_all(&dir).ok();
+        let runs = finite_runs(
+            [
+                (0.0, 1.0),
+                (1.0, f64::NAN),
+                (2.0, 2.0),
+                (3.0, 3.0),
+                (4.0, f64::NAN),
+            ]
+            .into_iter(),
+        );
+        assert_eq!(runs, vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+    }
 }
