@@ -7,10 +7,9 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
 use common::mujoco::{contact_ticks, count, number, run_free};
-use common::python::{python_env, Extras};
+use common::python::{python_env, run_json, Extras};
 use serde_json::Value;
 
 /// Every landing of the free walk within this of its plan. Measured: 2.9 to
@@ -97,21 +96,19 @@ fn xy(v: &Value) -> [f64; 2] {
 fn the_fall_detector_reports_a_robot_pushed_over() {
     let env = python_env(Extras::Mujoco);
     let scratch = common::mujoco::out_dir("falltest");
-    let out = Command::new(&env.python)
-        .args(["-m", "sidestep_hal.physics.falltest", "--config"])
-        .arg(repo().join("config/coman.toml"))
-        .arg("--out")
-        .arg(&scratch)
-        .current_dir(&scratch)
-        .env_remove("PYTHONPATH")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "falltest failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let config = repo().join("config/coman.toml");
+    let v = run_json(
+        &env,
+        &scratch,
+        &[
+            "-m".as_ref(),
+            "sidestep_hal.physics.falltest".as_ref(),
+            "--config".as_ref(),
+            config.as_os_str(),
+            "--out".as_ref(),
+            scratch.as_os_str(),
+        ],
     );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     eprintln!("{v}");
     // Standing free, the detector stays quiet.
     assert!(v["standing"]["fall"].is_null(), "{v}");

@@ -10,9 +10,8 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
-use common::python::{python_env, Extras};
+use common::python::{python_env, run_json, Extras};
 use serde_json::Value;
 
 fn repo() -> &'static Path {
@@ -29,19 +28,17 @@ fn the_mujoco_model_is_built_from_the_config_and_judges_contacts() {
     let scratch =
         std::env::temp_dir().join(format!("sidestep-mujoco-model-{}", std::process::id()));
     std::fs::create_dir_all(&scratch).unwrap();
-    let out = Command::new(&env.python)
-        .args(["-m", "sidestep_hal.physics.selftest", "--config"])
-        .arg(repo().join("config/coman.toml"))
-        .current_dir(&scratch)
-        .env_remove("PYTHONPATH")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "selftest failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let config = repo().join("config/coman.toml");
+    let v = run_json(
+        &env,
+        &scratch,
+        &[
+            "-m".as_ref(),
+            "sidestep_hal.physics.selftest".as_ref(),
+            "--config".as_ref(),
+            config.as_os_str(),
+        ],
     );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let model = &v["model"];
     // DESIGN.md: 32.05 kg; a free joint (7) plus the 12 leg joints (waist, arms locked).
     assert!(

@@ -23,3 +23,26 @@ pub fn python_env(extras: Extras) -> PythonEnv {
     sidestep::service::python_env::provision(&target_dir(), extras)
         .unwrap_or_else(|e| panic!("Python tests: {e}"))
 }
+
+/// Runs `python <args>` from `env` in `dir` (outside the sources, so only the
+/// installed package is imported) and parses what it printed as JSON; panics
+/// with its stderr when it fails.
+pub fn run_json(env: &PythonEnv, dir: &Path, args: &[&std::ffi::OsStr]) -> serde_json::Value {
+    let out = std::process::Command::new(&env.python)
+        .args(args)
+        .current_dir(dir)
+        .env_remove("PYTHONPATH")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "python {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "python {args:?}: not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
