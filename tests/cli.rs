@@ -158,3 +158,30 @@ fn the_period_option_sets_the_integration_step_too() {
         assert_eq!(service.model().period_s, period_ns as f64 * 1e-9);
     }
 }
+
+#[test]
+fn the_free_and_mujoco_batch_options_are_refused_where_they_mean_nothing() {
+    // --free is the MuJoCo HAL's (fake-hw has no harness to take off).
+    let (code, _, err) = run(&["demo", "--free"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--free"), "{err}");
+    // The kinematic scenario runs have no MuJoCo options ...
+    let (code, _, err) = run(&["scenario", "cross_legged", "--free", "--no-figures"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--hal mujoco"), "{err}");
+    // ... and the MuJoCo batch none of the kinematic plant's, nor a name it
+    // does not know (refused before any process starts).
+    let (code, _, err) = run(&[
+        "scenario",
+        "cross_legged",
+        "--hal",
+        "mujoco",
+        "--lag-ms",
+        "5",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--lag-ms"), "{err}");
+    let (code, _, err) = run(&["scenario", "no_such_scenario", "--hal", "mujoco"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("known scenarios"), "{err}");
+}
