@@ -15,6 +15,7 @@ import os
 
 import numpy as np
 
+from . import sim as sim_mod
 from . import steps as steps_mod
 
 LEGS = ("left", "right")
@@ -113,7 +114,10 @@ class HalLog:
                 -1 if target is None else int(target.fault_flags) & ~WALL_CLOCK_FLAGS,
                 -1 if target is None else int(target.solve_path)]
         row += meas.servo_torque_n_m.tolist()
-        row += [meas.zmp_world[0], meas.zmp_world[1]]
+        zmp = sim_mod.zmp_on_floor(meas.world_p_sole_m.tolist(), meas.sole_xmat.tolist(),
+                                   meas.sole_force_n.tolist(), meas.sole_torque_n_m.tolist(),
+                                   meas.foot_contact)
+        row += [zmp[0], zmp[1]]
         self.rows.append(row)
         for key, dist in md.items():
             if dist < self.min_distance_m.get(key, float("inf")):

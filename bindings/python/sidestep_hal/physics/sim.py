@@ -45,10 +45,9 @@ class Measurement:
     #: per leg joint, the servo's torque (N m) over the last physics step (logged
     #: only: a robot's HAL would read it from the motor currents)
     servo_torque_n_m: np.ndarray
-    #: the measured ZMP on the floor (z = 0), world (x, y, m), and the vertical
-    #: force it is taken over (N): from the wrenches of the feet in contact and
-    #: pushed on; nan when they carry less than ``ZMP_MIN_FORCE_N`` (logged only)
-    zmp_world: tuple = (math.nan, math.nan, 0.0)
+    #: [left, right] sole orientations, world, row-major 3x3 (for the measured
+    #: ZMP the log computes off the publish path: ``zmp_on_floor``)
+    sole_xmat: np.ndarray = None
 
 
 @dataclass
@@ -344,8 +343,7 @@ class ComanSim:
             world_p_sole_m=np.array(soles),
             world_yaw_sole_rad=np.arctan2(r[:, 3], r[:, 0]),
             servo_torque_n_m=np.array(d.actuator_force[cm.actuator_ids]),
-            zmp_world=zmp_on_floor(soles.tolist(), r.tolist(), forces.tolist(), torques.tolist(),
-                                   contact),
+            sole_xmat=r,
         )
 
     # -- judge ----------------------------------------------------------
