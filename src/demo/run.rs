@@ -129,12 +129,15 @@ pub struct MujocoDemoOptions {
     pub prefix: String,
     pub lockstep: bool,
     pub avoidance: bool,
+    /// Without the harness: the robot walks on its own feet (and may fall).
+    pub free: bool,
     pub trigger: crate::service::pacing::Trigger,
     /// Simulated seconds (lockstep and real time); default: the plan's duration.
     pub seconds: Option<f64>,
-    /// Extra arguments for `sidestep control` and for the HAL.
+    /// Extra arguments for `sidestep control`, the HAL and `sidestep gait`.
     pub control_args: Vec<String>,
     pub hal_args: Vec<String>,
+    pub gait_args: Vec<String>,
     /// Lockstep: the HAL and the gait above normal processes (see
     /// [`MujocoGraphOptions::raise_lockstep_priority`]).
     pub raise_lockstep_priority: bool,
@@ -171,24 +174,26 @@ pub fn run_mujoco_demo(
             out: options.out.clone(),
             prefix: options.prefix.clone(),
             lockstep: options.lockstep,
-            harness: true,
+            harness: !options.free,
             avoidance: options.avoidance,
             trigger: options.trigger,
             seconds,
             monitor: true,
             control_args: options.control_args.clone(),
             hal_args: options.hal_args.clone(),
+            gait_args: options.gait_args.clone(),
             timeout_s: 60.0 + 20.0 * seconds,
             raise_lockstep_priority: options.raise_lockstep_priority,
         },
         stop,
     )?;
-    let figures = kinematic_comparison(&spec, options, &graph.control_config)?;
+    let (kin, _, _) = kinematic_run(&spec, options.avoidance, &graph.control_config)?;
+    let figures = mujoco_figures(&kin, &options.out)?;
     Ok(MujocoDemoReport { graph, figures })
 }
 
 /// A scenario by name (config/scenarios) or file.
-fn resolve_scenario(arg: &str) -> Result<crate::gait::ScenarioSpec, String> {
+pub(crate) fn resolve_scenario(arg: &str) -> Result<crate::gait::ScenarioSpec, String> {
     let path = Path::new(arg);
     if path.is_file() {
         crate::gait::load_scenario(path)
@@ -198,12 +203,20 @@ fn resolve_scenario(arg: &str) -> Result<crate::gait::ScenarioSpec, String> {
     .map_err(|e| e.to_string())
 }
 
-/// The same scenario on the kinematic plant (in process), and the figures.
-fn kinematic_comparison(
+/// The same scenario on the kinematic plant (in process, with the run's
+/// controller config): the run, the model and the loaded config it used.
+pub(crate) fn kinematic_run(
     spec: &crate::gait::ScenarioSpec,
-    options: &MujocoDemoOptions,
+    avoidance: bool,
     control_config: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<
+    (
+        crate::scenario::ScenarioRun,
+        crate::control::ControllerModel,
+        crate::config::LoadedConfig,
+    ),
+    String,
+> {
     use crate::scenario::{run_scenario, RunOptions};
     let loaded =
         crate::config::load_controller_config(control_config).map_err(|e| e.to_string())?;
@@ -212,19 +225,30 @@ fn kinematic_comparison(
         spec,
         &model,
         RunOptions {
-            avoidance: options.avoidance,
+            avoidance,
             ..RunOptions::default()
         },
     )?;
-    let trace = super::mujoco_figures::HalTrace::read(&options.out)?;
-    let stem = format!(
-        "{}{}",
-        spec.name,
-        if options.avoidance {
-            ""
-        } else {
-            "_no_avoidance"
-        }
-    );
-    super::mujoco_figures::write_mujoco_figures(&options.out, &stem, &trace, &run, &run.obstacles)
+    Ok((run, model, loaded))
+}
+
+/// The MuJoCo figures of the run in `out` against the kinematic run `kin`: top
+/// view, heights and ZMP (with the gait's reference ZMP when `out` holds a
+/// `gait_log.csv`), named after `kin` (`<scenario>[_no_avoidance]_mujoco_*`).
+pub(crate) fn mujoco_figures(
+    kin: &crate::scenario::ScenarioRun,
+    out: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let trace = super::mujoco_figures::HalTrace::read(out)?;
+    let stem = crate::scenario::file_stem(kin);
+    let mut figures =
+        super::mujoco_figures::write_mujoco_figures(out, &stem, &trace, kin, &kin.obstacles)?;
+    let reference = super::mujoco_figures::GaitZmpLog::read(out);
+    figures.extend(super::mujoco_zmp_figure::write_zmp_figure(
+        out,
+        &stem,
+        &trace,
+        reference.as_ref(),
+    )?);
+    Ok(figures)
 }
