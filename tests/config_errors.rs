@@ -149,3 +149,65 @@ fn a_missing_urdf_is_named() {
     let err = load_controller_config(&path).unwrap_err();
     assert_eq!(err.problems[0].key, "robot.urdf", "{err}");
 }
+
+/// The cross-legged scenario with `table` appended (a `[stabiliser]` table).
+fn scenario_with(table: &str) -> Result<sidestep::gait::ScenarioSpec, ConfigError> {
+    let dir = sidestep::gait::scenarios_dir();
+    let text = std::fs::read_to_string(dir.join("cross_legged.toml")).unwrap() + table;
+    sidestep::gait::ScenarioSpec::from_toml_str(&text, Path::new("stab.toml"))
+}
+
+#[test]
+fn the_stabiliser_table_is_optional_and_its_keys_default() {
+    let plain = scenario_with("").unwrap();
+    assert_eq!(plain.stabiliser, sidestep::gait::StabiliserSpec::default());
+    assert!(plain.stabiliser.enabled);
+    let tuned = scenario_with("\n[stabiliser]\nenabled = false\nstiffness_n_m = 2000.0\n").unwrap();
+    assert!(!tuned.stabiliser.enabled);
+    assert_eq!(tuned.stabiliser.stiffness_n_m, 2000.0);
+    assert_eq!(
+        tuned.stabiliser.damping_n_s_m,
+        sidestep::gait::StabiliserSpec::default().damping_n_s_m
+    );
+}
+
+#[test]
+fn bad_stabiliser_values_are_each_reported_with_their_key() {
+    let err = scenario_with(
+        "\n[stabiliser]\nmass_kg = -1.0\nvirtual_mass_kg = 0.0\ndamping_n_s_m = nan\n\
+         stiffness_n_m = -5.0\nmax_offset_m = 0.0\nmax_velocity_m_s = inf\n\
+         vertical_stiffness_n_m = 1e6\nvertical_damping_n_s_m = 9000.0\n\
+         min_total_force_fraction = 1.5\ncontact_on_n = 20.0\ncontact_off_n = 30.0\n",
+    )
+    .unwrap_err();
+    let shown = err.to_string();
+    for (key, word) in [
+        ("stabiliser.mass_kg", "(0, "),
+        ("stabiliser.virtual_mass_kg", "(0, "),
+        ("stabiliser.damping_n_s_m", "finite"),
+        ("stabiliser.stiffness_n_m", "outside"),
+        ("stabiliser.max_offset_m", "(0, "),
+        ("stabiliser.max_velocity_m_s", "finite"),
+        ("stabiliser.vertical_stiffness_n_m", "too stiff"),
+        ("stabiliser.vertical_damping_n_s_m", "too much damping"),
+        ("stabiliser.min_total_force_fraction", "(0, 1]"),
+        ("stabiliser.contact_off_n", "hysteresis"),
+    ] {
+        assert!(has_problem(&err, key, word), "{key}: {shown}");
+    }
+    assert_eq!(err.file, Path::new("stab.toml"));
+    // Unknown keys and wrong types go through the one loader.
+    let err = scenario_with("\n[stabiliser]\nstifness_n_m = 1.0\nenabled = \"yes\"\n").unwrap_err();
+    assert!(
+        has_problem(
+            &err,
+            "stabiliser.stifness_n_m",
+            "did you mean `stiffness_n_m`"
+        ),
+        "{err}"
+    );
+    assert!(
+        has_problem(&err, "stabiliser.enabled", "invalid type"),
+        "{err}"
+    );
+}

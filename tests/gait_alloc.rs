@@ -63,3 +63,56 @@ fn stepping_and_landing_updates_allocate_nothing() {
         }
     }
 }
+
+#[test]
+fn stabiliser_steps_allocate_nothing() {
+    use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+    use sidestep::gait::{Measurement, SoleWrench};
+    for vertical in [false, true] {
+        let mut spec = load_scenario_named(&scenarios_dir(), "cross_legged").expect("scenario");
+        spec.stabiliser.vertical = vertical;
+        let mut g = GaitGenerator::new(&spec).expect("generator");
+        let mut s = GaitSample::default();
+        let (events, (ticks, moved)) = count(|| {
+            let (mut ticks, mut moved) = (0u64, 0u64);
+            while !g.finished() {
+                // A measurement that changes every tick: ZMP off its reference, an
+                // impact now and then, a tilted IMU, and invalid ticks in between.
+                let k = ticks as f64;
+                let fz = 157.0 + 200.0 * f64::from(u8::from(ticks % 180 < 5));
+                let w = SoleWrench {
+                    force_n: Vector3::new(1.0, -2.0, fz),
+                    torque_n_m: Vector3::new(0.01 * fz * (0.01 * k).sin(), -0.02 * fz, 0.1),
+                };
+                let q = UnitQuaternion::from_euler_angles(0.02 * (0.03 * k).sin(), 0.01, 0.4);
+                let m = match ticks % 7 {
+                    3 => Measurement::default(),
+                    5 => Measurement {
+                        sole_wrench: [Some(w), None],
+                        world_q_pelvis: Some(Quaternion::new(f64::NAN, 0.0, 0.0, 0.0)),
+                        ..Measurement::default()
+                    },
+                    _ => Measurement {
+                        sole_wrench: [Some(w); 2],
+                        contact: [Some(true), None],
+                        world_q_pelvis: Some(*q.quaternion()),
+                    },
+                };
+                g.measure(&m);
+                g.step(&mut s);
+                let r = g.stabiliser().report();
+                moved += u64::from(r.zmp_valid && r.com_offset_m.x != 0.0 && r.tilt_applied);
+                ticks += 1;
+            }
+            (ticks, moved)
+        });
+        assert_eq!(
+            events, 0,
+            "{events} allocation events over {ticks} stabiliser ticks"
+        );
+        assert!(
+            moved > ticks / 2,
+            "the stabiliser acted ({moved} of {ticks} ticks)"
+        );
+    }
+}

@@ -56,33 +56,50 @@ pub fn world_T_sole(foot: &FootState) -> Isometry3<f64> {
 }
 
 /// Writes the pelvis and both soles (world and pelvis frame, poses and twists) into
-/// `out`. The relative twist is d/dt of `pelvis_T_sole` in pelvis axes:
-/// `v = Rᵀ (v_sole − v_pelvis − ω_pelvis × (p_sole − p_pelvis))`, `ω = Rᵀ (ω_sole − ω_pelvis)`.
+/// `out`.
 pub fn write_frames_to(pelvis: &PelvisState, feet: &[FootState; 2], out: &mut GaitSample) {
-    let p = &pelvis.world_T_pelvis;
-    out.world_T_pelvis = *p;
+    out.world_T_pelvis = pelvis.world_T_pelvis;
     out.pelvis_velocity_world_m_s = pelvis.velocity_m_s;
     out.pelvis_angular_velocity_world_rad_s = pelvis.omega_rad_s;
-    let slots = out
+    for ((wt, ww), f) in out
         .world_T_sole_des
         .iter_mut()
         .zip(out.world_twist_sole_des.iter_mut())
+        .zip(feet)
+    {
+        *wt = world_T_sole(f);
+        ww.fixed_rows_mut::<3>(0).copy_from(&f.velocity_m_s);
+        ww.fixed_rows_mut::<3>(3)
+            .copy_from(&Vector3::new(0.0, 0.0, f.yaw_rate_rad_s));
+    }
+    write_relative_frames(out);
+}
+
+/// Rewrites the soles in the pelvis frame from the world soles and the pelvis of
+/// `out` (after the stabiliser moved or tilted the pelvis). The relative twist is
+/// d/dt of `pelvis_T_sole` in pelvis axes:
+/// `v = Rᵀ (v_sole − v_pelvis − ω_pelvis × (p_sole − p_pelvis))`, `ω = Rᵀ (ω_sole − ω_pelvis)`.
+pub fn write_relative_frames(out: &mut GaitSample) {
+    let p = out.world_T_pelvis;
+    let (v_pelvis, w_pelvis) = (
+        out.pelvis_velocity_world_m_s,
+        out.pelvis_angular_velocity_world_rad_s,
+    );
+    let slots = out
+        .world_T_sole_des
+        .iter()
+        .zip(out.world_twist_sole_des.iter())
         .zip(out.pelvis_T_sole_des.iter_mut())
         .zip(out.pelvis_twist_sole_des.iter_mut());
-    for ((((wt, ww), pt), pw), f) in slots.zip(feet) {
-        let sole = world_T_sole(f);
-        let w_sole = Vector3::new(0.0, 0.0, f.yaw_rate_rad_s);
-        let r = f.position_m - p.translation.vector;
-        let v_rel = f.velocity_m_s - pelvis.velocity_m_s - pelvis.omega_rad_s.cross(&r);
-        *wt = sole;
-        ww.fixed_rows_mut::<3>(0).copy_from(&f.velocity_m_s);
-        ww.fixed_rows_mut::<3>(3).copy_from(&w_sole);
-        *pt = p.inv_mul(&sole);
+    for (((sole, twist), pt), pw) in slots {
+        let v_sole: Vector3<f64> = twist.fixed_rows::<3>(0).into_owned();
+        let w_sole: Vector3<f64> = twist.fixed_rows::<3>(3).into_owned();
+        let r = sole.translation.vector - p.translation.vector;
+        let v_rel = v_sole - v_pelvis - w_pelvis.cross(&r);
+        *pt = p.inv_mul(sole);
         pw.fixed_rows_mut::<3>(0)
             .copy_from(&p.rotation.inverse_transform_vector(&v_rel));
-        pw.fixed_rows_mut::<3>(3).copy_from(
-            &p.rotation
-                .inverse_transform_vector(&(w_sole - pelvis.omega_rad_s)),
-        );
+        pw.fixed_rows_mut::<3>(3)
+            .copy_from(&p.rotation.inverse_transform_vector(&(w_sole - w_pelvis)));
     }
 }

@@ -3,8 +3,9 @@
 //! schedule and the landing-modification flag. It reads landing updates (eq 31) and
 //! re-plans the remaining footsteps and the CoM.
 //!
-//! `new` allocates everything; `step` and `apply_landing_update` never allocate and
-//! never panic.
+//! `new` allocates everything; `step`, `measure` and `apply_landing_update` never
+//! allocate and never panic. The active compliance stabiliser modifies each sample
+//! from the last measurement given to `measure`.
 
 use nalgebra::{Isometry3, Vector2, Vector3};
 
@@ -15,6 +16,7 @@ use super::preview::{PreviewController, PreviewError, PreviewGains};
 use super::sample::{GaitSample, Support};
 use super::scenario_spec::{Problem, ScenarioSpec};
 use super::scenario_validate::validate;
+use super::stabiliser::{Measurement, Stabiliser};
 use super::swing::{swing_state, FootState};
 use super::weights::WeightSchedule;
 use super::zmp_reference::zmp_reference_at;
@@ -51,6 +53,10 @@ pub struct GaitGenerator {
     tick: u64,
     armed_step: Option<usize>,
     armed: bool,
+    stabiliser: Stabiliser,
+    /// The measurement for the next `step` (consumed by it: none until the next
+    /// `measure`).
+    measurement: Measurement,
 }
 
 fn standing_pose(f: &Footstep) -> Isometry3<f64> {
@@ -97,6 +103,8 @@ impl GaitGenerator {
             tick: 0,
             armed_step: None,
             armed: false,
+            stabiliser: Stabiliser::new(&spec.stabiliser, dt, spec.body.com_height_m),
+            measurement: Measurement::default(),
         })
     }
 
@@ -191,11 +199,26 @@ impl GaitGenerator {
         out.com_acceleration_world_m_s2 = Vector3::new(com_acc.x, com_acc.y, 0.0);
         out.zmp_ref_world_m = self.preview.current_reference_m();
         out.zmp_world_m = self.preview.zmp_m();
+        // The stabiliser modifies the planned sample of this tick; the plan and
+        // the preview never see it (the CoM offset is not fed back into them).
+        self.stabiliser.step(&self.measurement, out);
+        self.measurement = Measurement::default();
 
         let far = tick + 1 + self.preview.horizon_samples() as u64;
         let far_ref = zmp_reference_at(&self.plan, &self.rect, far);
         self.preview.advance(&far_ref);
         self.tick = tick + 1;
+    }
+
+    /// The sensors' measurement for the next `step` (the stabiliser's input); a
+    /// step without one runs the stabiliser on no measurement. Hot path.
+    pub fn measure(&mut self, m: &Measurement) {
+        self.measurement = *m;
+    }
+
+    /// The stabiliser (its report of the last step).
+    pub fn stabiliser(&self) -> &Stabiliser {
+        &self.stabiliser
     }
 
     /// Moves step `step_index` and every later step by `shift_m` (world xy) and

@@ -29,6 +29,8 @@ pub mod sample;
 mod scenario_load;
 pub mod scenario_spec;
 mod scenario_validate;
+pub mod stabiliser;
+pub mod stabiliser_spec;
 pub mod support_polygon;
 pub mod swing;
 pub mod weights;
@@ -43,7 +45,10 @@ pub use generator::{GaitError, GaitGenerator};
 pub use preview::{PreviewController, PreviewError, PreviewGains};
 pub use sample::{GaitSample, Support};
 pub use scenario_load::{list_scenarios, load_scenario, load_scenario_named, scenarios_dir};
-pub use scenario_spec::{CartesianDof, LegName, Problem, ScenarioError, ScenarioSpec};
+pub use scenario_spec::{
+    CartesianDof, LegName, Problem, ScenarioError, ScenarioSpec, StabiliserSpec,
+};
 pub use scenario_validate::validate;
+pub use stabiliser::{Measurement, SoleWrench, Stabiliser, StabiliserReport};
 pub use support_polygon::{support_polygon, zmp_margin_m, ConvexPolygon};
 pub use weights::WeightSchedule;

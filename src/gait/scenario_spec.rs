@@ -9,6 +9,8 @@
 
 use serde::Deserialize;
 
+pub use super::stabiliser_spec::StabiliserSpec;
+
 pub use crate::config::Problem;
 
 /// A refused scenario file: the file and every problem found in it (the one
@@ -88,6 +90,10 @@ pub struct ScenarioSpec {
     /// Obstacle boxes in the world frame. Optional: none if absent.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// Active compliance stabiliser (paper Sec III, its ref [19]). Optional table,
+    /// every key optional: the defaults of [`StabiliserSpec`].
+    #[serde(default)]
+    pub stabiliser: StabiliserSpec,
 }
 
 /// Phase durations (s); each a whole number of periods.

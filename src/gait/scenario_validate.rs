@@ -3,7 +3,7 @@
 
 use super::foot_geometry::{rectangle_distance_m, FootRectangle};
 use super::footstep_plan::FootstepPlan;
-use super::scenario_spec::{CartesianDof, Problem, ScenarioSpec};
+use super::scenario_spec::{CartesianDof, Problem, ScenarioSpec, StabiliserSpec};
 use crate::config::Problems;
 
 /// Largest preview horizon accepted, in periods (sizes the ring buffer).
@@ -164,6 +164,8 @@ pub fn validate(spec: &ScenarioSpec) -> Vec<Problem> {
         p.range(&format!("{key}.yaw_rad"), o.yaw_rad, -10.0, 10.0);
     }
 
+    check_stabiliser(&mut p, &spec.stabiliser, t.period_s);
+
     if p.0.is_empty() {
         check_footsteps_apart(spec, &mut p);
     }
@@ -196,5 +198,75 @@ fn check_footsteps_apart(spec: &ScenarioSpec, p: &mut Problems) {
                 ),
             );
         }
+    }
+}
+
+/// The `[stabiliser]` table: finite, positive masses, damping and limits,
+/// non-negative stiffness, thresholds in order, and gains the semi-implicit Euler
+/// integration at `period_s` keeps stable.
+fn check_stabiliser(p: &mut Problems, s: &StabiliserSpec, period_s: f64) {
+    let key = |k: &str| format!("stabiliser.{k}");
+    p.positive(&key("mass_kg"), s.mass_kg, 1e4);
+    for (name, mass, damping, stiffness) in [
+        (
+            ["virtual_mass_kg", "damping_n_s_m", "stiffness_n_m"],
+            s.virtual_mass_kg,
+            s.damping_n_s_m,
+            s.stiffness_n_m,
+        ),
+        (
+            [
+                "vertical_virtual_mass_kg",
+                "vertical_damping_n_s_m",
+                "vertical_stiffness_n_m",
+            ],
+            s.vertical_virtual_mass_kg,
+            s.vertical_damping_n_s_m,
+            s.vertical_stiffness_n_m,
+        ),
+    ] {
+        let [m_key, d_key, k_key] = name.map(key);
+        p.positive(&m_key, mass, 1e4);
+        p.positive(&d_key, damping, 1e6);
+        p.range(&k_key, stiffness, 0.0, 1e7);
+        let sane = [mass, damping, stiffness, period_s]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
+            && mass > 0.0;
+        if sane && period_s * (stiffness / mass).sqrt() > 0.5 {
+            p.push(
+                k_key,
+                format!("{stiffness} N/m is too stiff for {mass} kg at a {period_s} s period (Δt √(K/M) must stay ≤ 0.5)"),
+            );
+        }
+        if sane && period_s * damping / mass > 1.0 {
+            p.push(
+                d_key,
+                format!("{damping} N s/m is too much damping for {mass} kg at a {period_s} s period (Δt D/M must stay ≤ 1)"),
+            );
+        }
+    }
+    p.positive(&key("max_offset_m"), s.max_offset_m, 0.2);
+    p.positive(&key("max_velocity_m_s"), s.max_velocity_m_s, 5.0);
+    p.positive(&key("max_vertical_offset_m"), s.max_vertical_offset_m, 0.2);
+    p.positive(&key("min_foot_force_n"), s.min_foot_force_n, 1e4);
+    p.positive(
+        &key("min_total_force_fraction"),
+        s.min_total_force_fraction,
+        1.0,
+    );
+    p.positive(&key("contact_on_n"), s.contact_on_n, 1e4);
+    p.positive(&key("contact_off_n"), s.contact_off_n, 1e4);
+    if s.contact_off_n.is_finite()
+        && s.contact_on_n.is_finite()
+        && s.contact_off_n >= s.contact_on_n
+    {
+        p.push(
+            key("contact_off_n"),
+            format!(
+                "{} N must be below stabiliser.contact_on_n ({} N): the hysteresis needs a gap",
+                s.contact_off_n, s.contact_on_n
+            ),
+        );
     }
 }
