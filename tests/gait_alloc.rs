@@ -116,3 +116,33 @@ fn stabiliser_steps_allocate_nothing() {
         );
     }
 }
+
+#[test]
+fn log_rows_allocate_nothing() {
+    use sidestep::service::gait_log::{GaitLog, HEADER};
+    let spec = load_scenario_named(&scenarios_dir(), "cross_legged").expect("scenario");
+    let mut g = GaitGenerator::new(&spec).expect("generator");
+    let mut s = GaitSample::default();
+    g.step(&mut s);
+    let mut log = GaitLog::new(std::io::sink()).expect("log");
+    // 20 000 rows of ~150 bytes fill the 1 MiB buffer twice: the flushes too.
+    let (events, ()) = count(|| {
+        for _ in 0..20_000 {
+            log.row(&s, g.stabiliser().report());
+        }
+    });
+    assert_eq!(events, 0, "{events} allocation events over 20 000 log rows");
+    assert!(log.finish().is_ok());
+    // The row has as many fields as the header.
+    let mut text = GaitLog::new(Vec::new()).expect("log");
+    text.row(&s, g.stabiliser().report());
+    let text = String::from_utf8(text.finish().expect("flushed")).expect("utf8");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], HEADER);
+    assert_eq!(
+        lines[1].split(',').count(),
+        HEADER.split(',').count(),
+        "{text}"
+    );
+    assert!(lines[1].starts_with("0,0.000,double,none,"), "{text}");
+}

@@ -27,6 +27,12 @@ pub enum ServiceError {
     /// A scenario file could not be loaded (boxed: the loader owns its error type).
     #[error(transparent)]
     Scenario(Box<dyn std::error::Error + Send + Sync>),
+    /// An output file (the gait's `--log`) could not be written.
+    #[error("{}: {reason}", path.display())]
+    Output {
+        path: std::path::PathBuf,
+        reason: String,
+    },
     /// The Python environment of a simulator HAL could not be set up.
     #[error(transparent)]
     PythonEnv(#[from] super::python_env::PythonEnvError),

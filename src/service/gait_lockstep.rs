@@ -42,6 +42,9 @@ use nalgebra::Vector2;
 
 use super::convert::{gait_reference_from_sample, obstacles_msg_from};
 use super::error::ServiceError;
+use super::gait_log::GaitLog;
+use super::gait_node::finish_log;
+use super::gait_sensors::{open_log, GaitSensing, SensorFeed, SensorFeedCounts};
 use crate::control::{support_leg, LandingFollower};
 use crate::control::{FaultFlags, SequenceRule};
 use crate::gait::{GaitGenerator, GaitSample, ScenarioSpec};
@@ -80,6 +83,8 @@ pub struct LockstepGaitSummary {
     pub receive_faults: u64,
     /// Waits on `tick_done` that failed (each followed by a 1 ms pause).
     pub event_wait_errors: u64,
+    /// The sensor input of the stabiliser.
+    pub sensors: SensorFeedCounts,
 }
 
 /// The node's ports and state.
@@ -88,6 +93,8 @@ struct Node {
     obstacle_port: LatestPublisher<ObstaclesV1>,
     gait_ready: EventNotifier,
     landing_port: LatestSubscriber<LandingUpdateV1>,
+    sensors: SensorFeed,
+    log: Option<GaitLog<std::fs::File>>,
     gait: GaitGenerator,
     sample: GaitSample,
     reference: GaitReferenceV1,
@@ -144,9 +151,10 @@ impl Node {
         }
     }
 
-    /// One period on: a generator step, or after the plan the held reference
-    /// with its time advanced. Returns false once the linger is over.
-    fn advance(&mut self, linger_ticks: u64) -> bool {
+    /// One period on: a generator step fed with the measurement of the snapshot
+    /// with source time `source_ns` (0: none), or after the plan the held
+    /// reference with its time advanced. Returns false once the linger is over.
+    fn advance(&mut self, linger_ticks: u64, source_ns: u64) -> bool {
         if self.gait.finished() {
             if self.summary.linger_ticks >= linger_ticks {
                 return false;
@@ -155,7 +163,13 @@ impl Node {
             self.sample.tick += 1;
             self.sample.time_s = self.sample.tick as f64 * self.gait.period_s();
         } else {
+            self.sensors.poll();
+            let measurement = self.sensors.measurement_of(source_ns);
+            self.gait.measure(&measurement);
             self.gait.step(&mut self.sample);
+            if let Some(log) = &mut self.log {
+                log.row(&self.sample, self.gait.stabiliser().report());
+            }
             self.summary.steps += 1;
         }
         true
@@ -163,14 +177,20 @@ impl Node {
 }
 
 /// Runs `spec` stepped by the controller's ticks until the linger after its end
-/// is over, or until `stop`.
+/// is over, or until `stop`. The step after tick k is fed snapshot k (the one
+/// that tick's telemetry names by its source time: the HAL publishes it before
+/// the controller ticks and the next only after this node's reference), so the
+/// run stays deterministic.
 pub fn run_gait_lockstep(
     spec: &ScenarioSpec,
     prefix: &str,
     linger_s: f64,
+    sensing: &GaitSensing,
     stop: &AtomicBool,
 ) -> Result<LockstepGaitSummary, ServiceError> {
     let ipc_node = IpcNode::new(prefix, "sidestep_gait_lockstep")?;
+    let sensors = SensorFeed::new(&ipc_node, sensing.ranges)?;
+    let _ = sensors.update_connections();
     let mut telemetry_port = ipc_node.subscriber::<TelemetryV2>(&ipc::TELEMETRY)?;
     let mut tick_done = ipc_node.listener(&ipc::TICK_DONE)?;
     let mut node = Node {
@@ -178,6 +198,8 @@ pub fn run_gait_lockstep(
         obstacle_port: ipc_node.publisher(&ipc::OBSTACLES)?,
         gait_ready: ipc_node.notifier(&ipc::GAIT_READY)?,
         landing_port: ipc_node.subscriber(&ipc::LANDING)?,
+        sensors,
+        log: open_log(sensing)?,
         gait: GaitGenerator::new(spec)?,
         sample: GaitSample::default(),
         reference: GaitReferenceV1::default(),
@@ -194,7 +216,7 @@ pub fn run_gait_lockstep(
     let mut telemetry = TelemetryV2::default();
     let mut last_source_ns = 0u64;
     let mut controller_seen = false;
-    node.advance(linger_ticks);
+    node.advance(linger_ticks, 0);
     node.publish();
     let mut next_heartbeat_ns = rt::monotonic_ns() + HEARTBEAT_NS;
     while !stop.load(Ordering::Relaxed) {
@@ -214,7 +236,7 @@ pub fn run_gait_lockstep(
                     continue;
                 }
                 node.apply_landing();
-                if !node.advance(linger_ticks) {
+                if !node.advance(linger_ticks, source) {
                     break;
                 }
                 node.publish();
@@ -242,5 +264,7 @@ pub fn run_gait_lockstep(
             }
         }
     }
+    node.summary.sensors = node.sensors.counts();
+    finish_log(node.log.take(), sensing)?;
     Ok(node.summary)
 }

@@ -9,6 +9,7 @@ use nalgebra::Vector2;
 
 use super::convert::{gait_reference_from_sample, obstacles_msg_from};
 use super::error::ServiceError;
+use super::gait_sensors::{open_log, GaitSensing, SensorFeed, SensorFeedCounts};
 use crate::control::{support_leg, LandingFollower};
 use crate::gait::{GaitGenerator, GaitSample, ScenarioSpec};
 use crate::ipc::{self, IpcNode};
@@ -35,18 +36,25 @@ pub struct GaitSummary {
     pub landing_rejected: u64,
     pub gait_corrupted: CorruptionCounts,
     pub obstacles_corrupted: CorruptionCounts,
+    /// The sensor input of the stabiliser.
+    pub sensors: SensorFeedCounts,
 }
 
 /// Runs `spec` to its end (then for `linger_s` more, holding the last reference),
-/// or until `stop`.
+/// or until `stop`. Before each generator step the newest valid sensor snapshot,
+/// if fresh, feeds the stabiliser.
 pub fn run_gait(
     spec: &ScenarioSpec,
     prefix: &str,
     linger_s: f64,
     corruption: &GaitCorruption,
+    sensing: &GaitSensing,
     stop: &AtomicBool,
 ) -> Result<GaitSummary, ServiceError> {
     let node = IpcNode::new(prefix, "sidestep_gait")?;
+    let mut sensors = SensorFeed::new(&node, sensing.ranges)?;
+    let _ = sensors.update_connections();
+    let mut log = open_log(sensing)?;
     let mut gait_port = node.publisher::<GaitReferenceV1>(&ipc::GAIT_REF)?;
     let mut obstacle_port = node.publisher::<ObstaclesV1>(&ipc::OBSTACLES)?;
     let mut landing_port = node.subscriber::<LandingUpdateV1>(&ipc::LANDING)?;
@@ -98,7 +106,13 @@ pub fn run_gait(
                 break;
             }
         } else {
+            sensors.poll();
+            let measurement = sensors.fresh_measurement(rt::monotonic_ns(), sensing.stale_after_ns);
+            gait.measure(&measurement);
             gait.step(&mut sample);
+            if let Some(log) = &mut log {
+                log.row(&sample, gait.stabiliser().report());
+            }
             summary.ticks += 1;
         }
         gait_reference_from_sample(&sample, support_leg(&sample), &mut reference);
@@ -123,5 +137,21 @@ pub fn run_gait(
         let _ = gait_port.publish(&gait_out);
         let _ = obstacle_port.publish(&obstacles_out);
     }
+    summary.sensors = sensors.counts();
+    finish_log(log, sensing)?;
     Ok(summary)
+}
+
+/// Flushes the `--log` file, if any; a write error of the run is reported now.
+pub(super) fn finish_log(
+    log: Option<super::gait_log::GaitLog<std::fs::File>>,
+    sensing: &GaitSensing,
+) -> Result<(), ServiceError> {
+    match (log, &sensing.log) {
+        (Some(log), Some(path)) => log.finish().map(drop).map_err(|e| ServiceError::Output {
+            path: path.clone(),
+            reason: e.to_string(),
+        }),
+        _ => Ok(()),
+    }
 }

@@ -8,10 +8,12 @@ use sidestep::config::{default_config_path, load_controller_config, LoadedConfig
 use sidestep::control::ControllerModel;
 use sidestep::demo::{run_demo, DemoOptions};
 use sidestep::rt::{install_shutdown_handler, RtConfig};
+use sidestep::service::accepted_joint_ranges;
 use sidestep::service::control::{ControlOptions, ControlService};
 use sidestep::service::fake_hw::{run_fake_hw, FakeHwOptions};
 use sidestep::service::gait_lockstep::run_gait_lockstep;
 use sidestep::service::gait_node::{run_gait, GaitCorruption};
+use sidestep::service::gait_sensors::GaitSensing;
 use sidestep::service::soak::{run_soak, SoakOptions};
 use sidestep::sim::corrupt::{Corruption, Schedule};
 use sidestep::sim::Tracking;
@@ -184,17 +186,49 @@ pub struct GaitArgs {
     /// a simulator HAL in lockstep with `control --trigger sensor`.
     #[arg(long)]
     lockstep: bool,
+    /// The active compliance stabiliser: `on` or `off` (default: the scenario's
+    /// `stabiliser.enabled`, itself true by default). It acts only on valid sole
+    /// wrenches in the sensor snapshots.
+    #[arg(long)]
+    stabiliser: Option<OnOff>,
+    /// Write one CSV row per generator step here (the stabiliser's measured ZMP,
+    /// support, CoM offset, measured tilt).
+    #[arg(long)]
+    log: Option<PathBuf>,
+    /// Controller config whose joint ranges the sensor snapshots are checked
+    /// against (default config/coman.toml).
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+/// A switch on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OnOff {
+    On,
+    Off,
 }
 
 pub fn gait(a: GaitArgs) -> Result<(), CmdError> {
     sidestep::ipc::iceoryx2_log_errors_only();
     let stop = install_shutdown_handler();
-    let spec = crate::scenario_cmd::resolve_scenario(&a.scenario).map_err(CmdError::step)?;
+    let mut spec = crate::scenario_cmd::resolve_scenario(&a.scenario).map_err(CmdError::step)?;
+    if let Some(on) = a.stabiliser {
+        spec.stabiliser.enabled = on == OnOff::On;
+    }
+    let loaded = load(a.config)?;
+    let model = ControllerModel::from_config(&loaded).map_err(ServiceError::from)?;
+    let sensing = GaitSensing {
+        ranges: accepted_joint_ranges(&model).map_err(ServiceError::from)?,
+        stale_after_ns: model.supervision.sensor_stale_after_ns,
+        log: a.log.map(checked_output).transpose()?,
+    };
+    let stabiliser = if spec.stabiliser.enabled { "on" } else { "off" };
     if a.lockstep {
-        let s = run_gait_lockstep(&spec, &a.prefix, a.linger_s, stop)?;
+        let s = run_gait_lockstep(&spec, &a.prefix, a.linger_s, &sensing, stop)?;
         eprintln!(
-            "sidestep gait --lockstep: {} steps of {} (+{} lingering), {} references published ({} heartbeats, {} repeats), {} landing updates applied, {} refused",
-            s.steps, spec.name, s.linger_ticks, s.published, s.heartbeats, s.repeats, s.landing_updates, s.landing_rejected
+            "sidestep gait --lockstep: {} steps of {} (+{} lingering), {} references published ({} heartbeats, {} repeats), {} landing updates applied, {} refused; stabiliser {stabiliser}: {} steps measured, {} not, {} snapshots refused",
+            s.steps, spec.name, s.linger_ticks, s.published, s.heartbeats, s.repeats, s.landing_updates, s.landing_rejected,
+            s.sensors.measured_steps, s.sensors.unmeasured_steps, s.sensors.rejected
         );
         return Ok(());
     }
@@ -204,15 +238,18 @@ pub fn gait(a: GaitArgs) -> Result<(), CmdError> {
         obstacles: Schedule::mixed(a.corrupt_obstacles_every, kinds, a.corrupt_until),
         seed: a.seed,
     };
-    let s = run_gait(&spec, &a.prefix, a.linger_s, &corruption, stop)?;
+    let s = run_gait(&spec, &a.prefix, a.linger_s, &corruption, &sensing, stop)?;
     eprintln!(
-        "sidestep gait: {} ticks of {}, {} landing updates applied, {} refused; {} gait and {} obstacle samples corrupted",
+        "sidestep gait: {} ticks of {}, {} landing updates applied, {} refused; {} gait and {} obstacle samples corrupted; stabiliser {stabiliser}: {} steps measured, {} not, {} snapshots refused",
         s.ticks,
         spec.name,
         s.landing_updates,
         s.landing_rejected,
         s.gait_corrupted.total(),
-        s.obstacles_corrupted.total()
+        s.obstacles_corrupted.total(),
+        s.sensors.measured_steps,
+        s.sensors.unmeasured_steps,
+        s.sensors.rejected
     );
     Ok(())
 }
