@@ -73,8 +73,8 @@ fn stabiliser_steps_allocate_nothing() {
         spec.stabiliser.vertical = vertical;
         let mut g = GaitGenerator::new(&spec).expect("generator");
         let mut s = GaitSample::default();
-        let (events, (ticks, moved)) = count(|| {
-            let (mut ticks, mut moved) = (0u64, 0u64);
+        let (events, (ticks, moved, tilted)) = count(|| {
+            let (mut ticks, mut moved, mut tilted) = (0u64, 0u64, 0u64);
             while !g.finished() {
                 // A measurement that changes every tick: ZMP off its reference, an
                 // impact now and then, a tilted IMU, and invalid ticks in between.
@@ -101,10 +101,11 @@ fn stabiliser_steps_allocate_nothing() {
                 g.measure(&m);
                 g.step(&mut s);
                 let r = g.stabiliser().report();
-                moved += u64::from(r.zmp_valid && r.com_offset_m.x != 0.0 && r.tilt_applied);
+                moved += u64::from(r.zmp_valid && r.com_offset_m.x != 0.0);
+                tilted += u64::from(r.tilt_applied);
                 ticks += 1;
             }
-            (ticks, moved)
+            (ticks, moved, tilted)
         });
         assert_eq!(
             events, 0,
@@ -113,6 +114,11 @@ fn stabiliser_steps_allocate_nothing() {
         assert!(
             moved > ticks / 2,
             "the stabiliser acted ({moved} of {ticks} ticks)"
+        );
+        // The swinging foot's reference is tilted (the default): in swing only.
+        assert!(
+            tilted > ticks / 5,
+            "the measured tilt was applied ({tilted} of {ticks} ticks)"
         );
     }
 }

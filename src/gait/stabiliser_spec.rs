@@ -67,6 +67,10 @@ pub struct StabiliserSpec {
     /// Express the foot references in the measured pelvis frame (IMU roll and
     /// pitch, planned yaw). Default true.
     pub use_measured_tilt: bool,
+    /// With `use_measured_tilt`, only the swinging foot's reference: the support
+    /// foot's holds the pelvis attitude, and expressed in the measured frame it
+    /// lets the tilt grow (the free MuJoCo robot fell). Default true.
+    pub measured_tilt_swing_only: bool,
 }
 
 impl Default for StabiliserSpec {
@@ -89,6 +93,7 @@ impl Default for StabiliserSpec {
             contact_on_n: 40.0,
             contact_off_n: 20.0,
             use_measured_tilt: true,
+            measured_tilt_swing_only: true,
         }
     }
 }

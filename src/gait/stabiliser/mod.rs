@@ -13,7 +13,11 @@
 //! - optionally the vertical `M_z Δz̈ + D_z Δż + K_z Δz = −max(Σf_z − m g, 0)`;
 //! - Δc moves the pelvis (the pelvis is the CoM minus a constant offset), so every
 //!   pelvis-frame foot reference `Rᵀ (world_sole − world_pelvis)` changes; with
-//!   `use_measured_tilt`, R has the IMU's roll and pitch and the planned yaw.
+//!   `use_measured_tilt`, R has the IMU's roll and pitch and the planned yaw, for
+//!   the swinging foot only by default: the support foot's reference is what holds
+//!   the pelvis attitude on a position-controlled robot, and re-expressing it in the
+//!   measured frame each tick integrates the servos' sag (measured in MuJoCo: the
+//!   free robot pitched over within 3 s; README "Stabiliser").
 //!
 //! Allocation-free and panic-free; non-finite inputs count as no measurement.
 
@@ -91,6 +95,7 @@ pub struct Stabiliser {
     enabled: bool,
     vertical: bool,
     use_measured_tilt: bool,
+    tilt_swing_only: bool,
     period_s: f64,
     weight_n: f64,
     /// m g / z_c (N/m): force per metre of ZMP error.
@@ -129,6 +134,7 @@ impl Stabiliser {
             enabled: spec.enabled,
             vertical: spec.vertical,
             use_measured_tilt: spec.use_measured_tilt,
+            tilt_swing_only: spec.measured_tilt_swing_only,
             period_s,
             weight_n,
             force_per_zmp_error_n_m: weight_n / com_height_m,
@@ -205,17 +211,16 @@ impl Stabiliser {
         let rate = Vector3::new(ax.velocity_m_s(), ay.velocity_m_s(), az.velocity_m_s());
         let roll_pitch = m.world_q_pelvis.and_then(|q| tilt::measured_roll_pitch(&q));
 
-        let tilt_applied = self.enabled && self.use_measured_tilt && roll_pitch.is_some();
+        let mut tilt_applied = false;
         if self.enabled {
             out.world_T_pelvis.translation.vector += offset;
             out.pelvis_velocity_world_m_s += rate;
             out.com_world_m += offset;
             out.com_velocity_world_m_s += rate;
-            if let Some((roll, pitch)) = roll_pitch.filter(|_| tilt_applied) {
-                let (_, _, yaw) = out.world_T_pelvis.rotation.euler_angles();
-                out.world_T_pelvis.rotation = tilt::tilted_rotation(roll, pitch, yaw);
-            }
             write_relative_frames(out);
+            if let Some((roll, pitch)) = roll_pitch.filter(|_| self.use_measured_tilt) {
+                tilt_applied = tilt::apply_measured_tilt(out, roll, pitch, self.tilt_swing_only);
+            }
         }
         let [l, r] = self.feet.loaded;
         self.report = StabiliserReport {

@@ -282,56 +282,83 @@ fn vertical_compliance_lowers_the_pelvis_on_overload_only() {
     assert_eq!(st.report().com_offset_m.z, 0.0);
 }
 
-#[test]
-fn measured_tilt_rotates_the_pelvis_frame_references() {
-    let mut st = stabiliser(&StabiliserSpec::default());
-    let (roll, pitch) = (0.05, -0.08);
-    let yaw_planned = 0.3;
+/// A planned sample with heading `yaw` and the stabiliser's step on an IMU that
+/// reads `roll`, `pitch` (and a yaw it must ignore).
+fn tilted(
+    spec: &StabiliserSpec,
+    swing_leg: Option<usize>,
+    q: Quaternion<f64>,
+) -> (GaitSample, GaitSample, StabiliserReport) {
+    let mut st = stabiliser(spec);
     let mut planned = sample();
-    planned.world_T_pelvis.rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_planned);
+    planned.swing_leg = swing_leg;
+    planned.world_T_pelvis.rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3);
     write_relative_frames(&mut planned);
-    // The IMU's yaw (1.0) is not used.
-    let mut m = Measurement {
-        world_q_pelvis: Some(*UnitQuaternion::from_euler_angles(roll, pitch, 1.0).quaternion()),
+    let m = Measurement {
+        world_q_pelvis: Some(q),
         ..Measurement::default()
     };
     let mut s = planned;
     st.step(&m, &mut s);
-    assert!(st.report().tilt_applied);
-    assert!((st.report().pelvis_roll_measured_rad - roll).abs() < 1e-12);
-    assert!((st.report().pelvis_pitch_measured_rad - pitch).abs() < 1e-12);
-    let r = UnitQuaternion::from_euler_angles(roll, pitch, yaw_planned);
+    (planned, s, *st.report())
+}
+
+/// `s`'s reference of `leg` is `planned`'s world sole seen from a pelvis turned by
+/// roll, pitch and the planned yaw 0.3.
+fn seen_tilted(planned: &GaitSample, s: &GaitSample, leg: usize, roll: f64, pitch: f64) -> bool {
+    let r = UnitQuaternion::from_euler_angles(roll, pitch, 0.3);
+    let world = planned.world_T_sole_des[leg];
+    let rel = world.translation.vector - planned.world_T_pelvis.translation.vector;
+    let expected = r.inverse_transform_vector(&rel);
+    let rot = r.inverse() * world.rotation;
+    (s.pelvis_T_sole_des[leg].translation.vector - expected).norm() < 1e-12
+        && s.pelvis_T_sole_des[leg].rotation.angle_to(&rot) < 1e-12
+}
+
+#[test]
+fn measured_tilt_rotates_the_pelvis_frame_references() {
+    let (roll, pitch) = (0.05, -0.08);
+    let q = *UnitQuaternion::from_euler_angles(roll, pitch, 1.0).quaternion();
+    let both = StabiliserSpec {
+        measured_tilt_swing_only: false,
+        ..StabiliserSpec::default()
+    };
+    let (planned, s, report) = tilted(&both, None, q);
+    assert!(report.tilt_applied);
+    assert!((report.pelvis_roll_measured_rad - roll).abs() < 1e-12);
+    assert!((report.pelvis_pitch_measured_rad - pitch).abs() < 1e-12);
     for leg in 0..2 {
-        let world = planned.world_T_sole_des[leg];
-        let rel = world.translation.vector - planned.world_T_pelvis.translation.vector;
-        let expected = r.inverse_transform_vector(&rel);
-        let got = s.pelvis_T_sole_des[leg].translation.vector;
-        assert!((got - expected).norm() < 1e-12, "{got} vs {expected}");
+        assert!(seen_tilted(&planned, &s, leg, roll, pitch), "leg {leg}");
         // The sole stays where it is in the world: pelvis ∘ relative = world.
         let back = s.world_T_pelvis * s.pelvis_T_sole_des[leg];
+        let world = planned.world_T_sole_des[leg];
         assert!((back.translation.vector - world.translation.vector).norm() < 1e-12);
         assert!(back.rotation.angle_to(&world.rotation) < 1e-12);
     }
+    // Default: the swinging foot alone; the support foot keeps the planned frame.
+    let (planned, s, report) = tilted(&StabiliserSpec::default(), Some(1), q);
+    assert!(report.tilt_applied);
+    assert!(seen_tilted(&planned, &s, 1, roll, pitch));
+    assert_eq!(s.pelvis_T_sole_des[0], planned.pelvis_T_sole_des[0]);
+    assert_eq!(s.world_T_pelvis, planned.world_T_pelvis);
+    let (planned, s, report) = tilted(&StabiliserSpec::default(), None, q);
+    assert!(!report.tilt_applied);
+    assert_eq!(s.pelvis_T_sole_des, planned.pelvis_T_sole_des);
     // Switched off, or an IMU quaternion that is not unit: the planned frame.
-    let spec = StabiliserSpec {
+    let off = StabiliserSpec {
         use_measured_tilt: false,
-        ..StabiliserSpec::default()
+        ..both.clone()
     };
-    let mut st = stabiliser(&spec);
-    let mut s2 = planned;
-    st.step(&m, &mut s2);
-    assert_eq!(s2.pelvis_T_sole_des, planned.pelvis_T_sole_des);
-    let mut st = stabiliser(&StabiliserSpec::default());
-    let mut s3 = planned;
-    m.world_q_pelvis = Some(Quaternion::new(1.0, 0.2, 0.0, 0.0));
-    st.step(&m, &mut s3);
-    assert!(!st.report().tilt_applied && st.report().pelvis_roll_measured_rad.is_nan());
-    assert!(
-        (s3.pelvis_T_sole_des[0].translation.vector
-            - planned.pelvis_T_sole_des[0].translation.vector)
-            .norm()
-            < 1e-15
-    );
+    let (planned, s, report) = tilted(&off, Some(1), q);
+    assert!(!report.tilt_applied && (report.pelvis_roll_measured_rad - roll).abs() < 1e-12);
+    assert_eq!(s.pelvis_T_sole_des, planned.pelvis_T_sole_des);
+    let (planned, s, report) = tilted(&both, Some(1), Quaternion::new(1.0, 0.2, 0.0, 0.0));
+    assert!(!report.tilt_applied && report.pelvis_roll_measured_rad.is_nan());
+    for leg in 0..2 {
+        let d = s.pelvis_T_sole_des[leg].translation.vector
+            - planned.pelvis_T_sole_des[leg].translation.vector;
+        assert!(d.norm() < 1e-15);
+    }
 }
 
 #[test]
