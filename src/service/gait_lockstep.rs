@@ -14,6 +14,10 @@
 //! hands a sample to its subscribers one after another, so the reference alone
 //! can reach the HAL while the controller's copy is still on its way; the
 //! obstacles are sent only after the reference reached every subscriber.
+//! Before the step, the node reads snapshot k from `sensors` (the one whose
+//! source time tick k's telemetry names) for the stabiliser: the HAL publishes
+//! snapshot k+1 only after reference k+1, so the measurement, like the rest of
+//! the cycle, does not depend on timing.
 //!
 //! - A tick flagged NO_GAIT_REFERENCE did not consume a reference (at start-up
 //!   the controller's connect wait swallows the first one): the same reference is

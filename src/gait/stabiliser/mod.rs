@@ -19,7 +19,9 @@
 //!   measured frame each tick integrates the servos' sag (measured in MuJoCo: the
 //!   free robot pitched over within 3 s; README "Stabiliser").
 //!
-//! Allocation-free and panic-free; non-finite inputs count as no measurement.
+//! It acts only on snapshots with both sole wrenches: without F/T (the kinematic
+//! fake HAL) the samples stay the plan. Allocation-free and panic-free; non-finite
+//! inputs count as no measurement.
 
 #![allow(non_snake_case)]
 
@@ -218,7 +220,10 @@ impl Stabiliser {
             out.com_world_m += offset;
             out.com_velocity_world_m_s += rate;
             write_relative_frames(out);
-            if let Some((roll, pitch)) = roll_pitch.filter(|_| self.use_measured_tilt) {
+            // Only with both wrenches: a HAL without F/T (the kinematic fake
+            // HAL) is a position-perfect plant, and its references stay the plan.
+            let tilt = roll_pitch.filter(|_| self.use_measured_tilt && both.is_some());
+            if let Some((roll, pitch)) = tilt {
                 tilt_applied = tilt::apply_measured_tilt(out, roll, pitch, self.tilt_swing_only);
             }
         }

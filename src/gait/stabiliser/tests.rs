@@ -294,9 +294,10 @@ fn tilted(
     planned.swing_leg = swing_leg;
     planned.world_T_pelvis.rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3);
     write_relative_frames(&mut planned);
+    // Standing with the ZMP on its reference: no CoM offset, the tilt alone.
     let m = Measurement {
         world_q_pelvis: Some(q),
-        ..Measurement::default()
+        ..standing(0.0)
     };
     let mut s = planned;
     st.step(&m, &mut s);
@@ -352,6 +353,20 @@ fn measured_tilt_rotates_the_pelvis_frame_references() {
     let (planned, s, report) = tilted(&off, Some(1), q);
     assert!(!report.tilt_applied && (report.pelvis_roll_measured_rad - roll).abs() < 1e-12);
     assert_eq!(s.pelvis_T_sole_des, planned.pelvis_T_sole_des);
+    // Without the wrenches (a HAL with no F/T): the plan.
+    let mut st = stabiliser(&both);
+    let mut s = planned;
+    st.step(
+        &Measurement {
+            world_q_pelvis: Some(q),
+            ..Measurement::default()
+        },
+        &mut s,
+    );
+    assert!(
+        !st.report().tilt_applied && (st.report().pelvis_roll_measured_rad - roll).abs() < 1e-12
+    );
+    assert_eq!(s, planned);
     let (planned, s, report) = tilted(&both, Some(1), Quaternion::new(1.0, 0.2, 0.0, 0.0));
     assert!(!report.tilt_applied && report.pelvis_roll_measured_rad.is_nan());
     for leg in 0..2 {
