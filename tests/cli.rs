@@ -158,3 +158,36 @@ fn the_period_option_sets_the_integration_step_too() {
         assert_eq!(service.model().period_s, period_ns as f64 * 1e-9);
     }
 }
+
+#[test]
+fn gait_refuses_a_bad_stabiliser_switch_and_an_unwritable_log_at_start() {
+    let p = format!("sidestep_test_cli_gait_{}", std::process::id());
+    let (code, _, err) = run(&[
+        "gait",
+        "--scenario",
+        "cross_legged",
+        "--prefix",
+        &p,
+        "--stabiliser",
+        "maybe",
+    ]);
+    assert_ne!(code, 0, "{err}");
+    assert!(err.contains("--stabiliser") && err.contains("on"), "{err}");
+    let missing = std::env::temp_dir()
+        .join(format!("sidestep-nodir-gait-{}", std::process::id()))
+        .join("gait_log.csv");
+    // Without the check this would run the whole plan: it must end at once.
+    let (code, _, err) = run(&[
+        "gait",
+        "--scenario",
+        "cross_legged",
+        "--prefix",
+        &p,
+        "--stabiliser",
+        "off",
+        "--log",
+        missing.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0, "{err}");
+    assert!(err.contains("does not exist"), "{err}");
+}
