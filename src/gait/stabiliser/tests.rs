@@ -434,3 +434,41 @@ proptest! {
         }
     }
 }
+
+/// Whole cross-legged runs of the generator: measured, the stabiliser moves the
+/// pelvis and leaves the world soles as planned; switched off, or never measured,
+/// every sample is the plan.
+#[test]
+fn in_the_generator_only_the_pelvis_frame_references_move() {
+    use crate::gait::{load_scenario_named, scenarios_dir, GaitGenerator};
+    let spec = load_scenario_named(&scenarios_dir(), "cross_legged").expect("scenario");
+    let run = |enabled: bool, measured: bool| {
+        let mut spec = spec.clone();
+        spec.stabiliser.enabled = enabled;
+        let mut g = GaitGenerator::new(&spec).expect("generator");
+        let mut s = GaitSample::default();
+        let mut out = Vec::new();
+        while !g.finished() {
+            if measured {
+                // Both feet loaded, the CoP 15 mm ahead of each sole's origin.
+                g.measure(&standing(0.015));
+            }
+            g.step(&mut s);
+            out.push((s, *g.stabiliser().report()));
+        }
+        out
+    };
+    let plan = run(true, false);
+    let off = run(false, true);
+    let on = run(true, true);
+    assert!(plan.iter().zip(&off).all(|(a, b)| a.0 == b.0));
+    assert!(plan.iter().all(|(_, r)| r.com_offset_m == Vector3::zeros()));
+    let mut moved = 0;
+    for ((p, _), (s, r)) in plan.iter().zip(&on) {
+        assert_eq!(p.world_T_sole_des, s.world_T_sole_des);
+        let d = s.world_T_pelvis.translation.vector - p.world_T_pelvis.translation.vector;
+        assert!((d - r.com_offset_m).norm() < 1e-12);
+        moved += usize::from(r.com_offset_m.norm() > 1e-3);
+    }
+    assert!(moved > on.len() / 2, "{moved} of {}", on.len());
+}
