@@ -165,6 +165,19 @@ fn the_free_and_mujoco_batch_options_are_refused_where_they_mean_nothing() {
     let (code, _, err) = run(&["demo", "--free"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--free"), "{err}");
+    // --no-stabiliser only means something free (in the harness it is off).
+    let (code, _, err) = run(&["demo", "--hal", "mujoco", "--no-stabiliser"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--no-stabiliser"), "{err}");
+    let (code, _, err) = run(&[
+        "scenario",
+        "cross_legged",
+        "--hal",
+        "mujoco",
+        "--no-stabiliser",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--free"), "{err}");
     // The kinematic scenario runs have no MuJoCo options ...
     let (code, _, err) = run(&["scenario", "cross_legged", "--free", "--no-figures"]);
     assert_eq!(code, 2, "{err}");

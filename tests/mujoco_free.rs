@@ -12,12 +12,12 @@ use common::mujoco::{contact_ticks, count, number, run_free};
 use common::python::{python_env, run_json, Extras};
 use serde_json::Value;
 
-/// Every landing of the free walk within this of its plan. Measured: 2.9 to
-/// 30.9 mm (cross-legged, lockstep, free; the last, right step worst: by then
-/// the pelvis has turned 5 deg off its planned heading). In the harness the
-/// same steps land within 3.6 mm; 40 mm leaves a quarter of the worst as
-/// margin and is still less than half the foot's 90 mm width.
-const LANDING_TOLERANCE_M: f64 = 0.040;
+/// Every landing of the free walk within this of its plan. Measured with the
+/// stabiliser on: 2.5 to 6.3 mm (cross-legged, lockstep, free; off: 2.9 to
+/// 30.9 mm, growing with the heading drift). 15 mm is more than twice the worst
+/// and half of what the robot lands without the stabiliser, so the test also
+/// fails if the stabiliser stops acting.
+const LANDING_TOLERANCE_M: f64 = 0.015;
 
 fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -49,7 +49,12 @@ fn cross_legged_walks_free_in_mujoco_without_falling_or_touching() {
     assert_eq!(count(h, "ticks"), ticks, "{}", h["ticks"]);
     // MuJoCo's judge: no leg-leg contact, neither between the controller's
     // volumes nor between the URDF's leg meshes.
-    for key in ["capsule:leg_leg", "mesh:leg_leg"] {
+    for key in [
+        "capsule:leg_leg",
+        "mesh:leg_leg",
+        "capsule:leg_obstacle",
+        "mesh:leg_obstacle",
+    ] {
         assert_eq!(contact_ticks(h, key), 0, "{key}: {}", h["contacts"]);
     }
     // Every planned step landed, each within the tolerance of its plan.
@@ -81,6 +86,42 @@ fn cross_legged_walks_free_in_mujoco_without_falling_or_touching() {
     for col in ["measured_zmp_x_m", "measured_zmp_y_m", "zmp_margin_m"] {
         assert!(header.split(',').any(|c| c == col), "{col}");
     }
+    // The gait's stabiliser measured the ZMP on (nearly) every step and moved
+    // the CoM: its log (`gait --log`, written by every MuJoCo run).
+    let gait_log = std::fs::read_to_string(r.out.join("gait_log.csv")).unwrap();
+    let mut lines = gait_log.lines();
+    let columns: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| columns.iter().position(|c| *c == name).unwrap();
+    let (valid, offset_x) = (col("zmp_valid"), col("com_offset_x_m"));
+    let (mut rows, mut measured, mut largest_offset_m) = (0u64, 0u64, 0.0f64);
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        rows += 1;
+        measured += u64::from(cells[valid] == "1" || cells[valid] == "true");
+        largest_offset_m = largest_offset_m.max(cells[offset_x].parse::<f64>().unwrap().abs());
+    }
+    // One row per generator step: the plan's ticks (the linger after it is not logged).
+    let plan_s = sidestep::gait::GaitGenerator::new(&spec)
+        .unwrap()
+        .duration_s();
+    let plan_ticks = (plan_s / 0.005).round() as u64;
+    assert!(
+        rows + 1 >= plan_ticks,
+        "{rows} gait rows for {plan_ticks} plan ticks"
+    );
+    assert!(
+        measured * 100 >= rows * 95,
+        "{measured} of {rows} steps measured"
+    );
+    assert!(
+        largest_offset_m > 1e-3,
+        "largest CoM offset {largest_offset_m} m"
+    );
+    let final_drift = number(walk, "final_heading_drift_rad").to_degrees();
+    assert!(
+        final_drift.abs() < 2.0,
+        "final heading drift {final_drift} deg"
+    );
     std::fs::remove_dir_all(&r.out).ok();
 }
 

@@ -28,6 +28,8 @@ pub struct MujocoBatchOptions {
     pub avoidance: bool,
     /// Without the harness (the HAL's fall detector on).
     pub free: bool,
+    /// The gait's compliance stabiliser (free runs only).
+    pub stabiliser: bool,
     /// Skip every figure (the tables and logs only).
     pub figures: bool,
     /// Extra arguments for `sidestep control`, the HAL and `sidestep gait`.
@@ -45,6 +47,8 @@ pub struct BatchRow {
     pub scenario: String,
     pub avoidance: bool,
     pub free: bool,
+    /// The gait's compliance stabiliser was on.
+    pub stabiliser: bool,
     pub dir: PathBuf,
     /// The kinematic plant's smallest distance (every pair and obstacle).
     pub kinematic_min_distance_m: f64,
@@ -62,6 +66,9 @@ pub struct BatchRow {
     pub landings: usize,
     pub planned_steps: usize,
     pub max_landing_error_m: Option<f64>,
+    /// The larger of the two feet's distance from their final planned footprint,
+    /// at the end of the run.
+    pub final_footprint_error_m: Option<f64>,
     pub max_heading_drift_rad: Option<f64>,
     pub max_tilt_deg: Option<f64>,
     pub peak_vertical_force_n: Option<f64>,
@@ -115,6 +122,7 @@ pub fn run_mujoco_batch(
                 prefix: format!("sidestep_batch_{}_{stem}", std::process::id()),
                 lockstep: true,
                 harness: !o.free,
+                stabiliser: o.free && o.stabiliser,
                 avoidance: o.avoidance,
                 trigger: Trigger::Sensor,
                 seconds,
@@ -141,6 +149,7 @@ pub fn run_mujoco_batch(
             scenario: spec.name.clone(),
             avoidance: o.avoidance,
             free: o.free,
+            stabiliser: o.free && o.stabiliser,
             dir: dir.clone(),
             kinematic_min_distance_m: kin.metrics.min_distance_m,
             controller_min_distance_m: control["min_distance_m"].as_f64(),
@@ -159,6 +168,10 @@ pub fn run_mujoco_batch(
             landings: hal["landings"].as_array().map_or(0, Vec::len),
             planned_steps: spec.footsteps.steps.len() + usize::from(spec.footsteps.closing_step),
             max_landing_error_m: hal["max_landing_error_m"].as_f64(),
+            final_footprint_error_m: ["left", "right"]
+                .iter()
+                .filter_map(|leg| walk["final_footprints"][leg]["error_m"].as_f64())
+                .reduce(f64::max),
             max_heading_drift_rad: walk["max_heading_drift_rad"].as_f64(),
             max_tilt_deg: walk["max_tilt_deg"].as_f64(),
             peak_vertical_force_n: walk["peak_vertical_force_n"].as_f64(),
@@ -176,9 +189,10 @@ pub fn run_mujoco_batch(
 }
 
 /// Column headings of the summary table.
-const HEADINGS: [&str; 14] = [
+const HEADINGS: [&str; 16] = [
     "scenario",
     "avoidance",
+    "stabiliser",
     "kinematic min mm",
     "MuJoCo controller min mm",
     "judge min leg-leg / leg-obstacle mm (capsules)",
@@ -187,6 +201,7 @@ const HEADINGS: [&str; 14] = [
     "fall",
     "landed / planned steps",
     "max landing err mm",
+    "final footprint err mm",
     "max heading drift deg",
     "max tilt deg",
     "peak landing force N",
@@ -198,12 +213,13 @@ fn mm(v: Option<f64>) -> String {
         .map_or("-".into(), |x| format!("{:.1}", x * 1e3))
 }
 
-fn cells(r: &BatchRow) -> [String; 14] {
+fn cells(r: &BatchRow) -> [String; 16] {
     let judge = |k: &str| mm(r.mujoco_min_distance_m[k].as_f64());
     let ticks = |k: &str| r.contact_ticks[k].as_u64().unwrap_or(0);
     [
         r.scenario.clone(),
         if r.avoidance { "on" } else { "off" }.into(),
+        if r.stabiliser { "on" } else { "off" }.into(),
         mm(Some(r.kinematic_min_distance_m)),
         mm(r.controller_min_distance_m),
         format!(
@@ -228,6 +244,7 @@ fn cells(r: &BatchRow) -> [String; 14] {
         },
         format!("{} / {}", r.landings, r.planned_steps),
         mm(r.max_landing_error_m),
+        mm(r.final_footprint_error_m),
         r.max_heading_drift_rad
             .map_or("-".into(), |x| format!("{:.2}", x.to_degrees())),
         r.max_tilt_deg.map_or("-".into(), |x| format!("{x:.2}")),

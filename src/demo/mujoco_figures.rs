@@ -16,6 +16,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
+use super::mujoco_graph::GAIT_LOG_FILE;
 use crate::figure::finite_extent;
 use crate::gait::ObstacleBox;
 use crate::scenario::ScenarioRun;
@@ -52,7 +53,7 @@ pub struct GaitZmpLog {
 impl GaitZmpLog {
     /// Reads `dir/gait_log.csv`; None when there is none (or it lacks the columns).
     pub fn read(dir: &Path) -> Option<Self> {
-        let (header, rows) = parse_csv(&dir.join("gait_log.csv")).ok()?;
+        let (header, rows) = parse_csv(&dir.join(GAIT_LOG_FILE)).ok()?;
         let at = |name: &str| header.iter().position(|h| h == name);
         let (t, x, y) = (at("time_s")?, at("zmp_ref_x_m")?, at("zmp_ref_y_m")?);
         let num = |row: &[String], i: usize| row.get(i).and_then(|v| v.parse::<f64>().ok());

@@ -73,6 +73,10 @@ fn raise_priority(p: &Proc) -> Option<String> {
     ))
 }
 
+/// The gait node's log in a run's directory (`gait --log`): the ZMP figure
+/// reads the reference ZMP from it.
+pub const GAIT_LOG_FILE: &str = "gait_log.csv";
+
 /// How to run the graph.
 #[derive(Clone, Debug)]
 pub struct MujocoGraphOptions {
@@ -89,6 +93,11 @@ pub struct MujocoGraphOptions {
     /// The pelvis in the harness; false runs free (the HAL's fall detector ends
     /// the run when the robot falls, and says so in `hal_summary.json`).
     pub harness: bool,
+    /// The gait node's compliance stabiliser (`gait --stabiliser on|off`). Free
+    /// runs want it (the paper's runs have it on throughout); in the harness it
+    /// stays off: the rig carries part of the weight, so the feet's wrenches are
+    /// not the robot's ZMP and the stabiliser would answer a wrong signal.
+    pub stabiliser: bool,
     /// false: the controller without collision rows (lockstep only).
     pub avoidance: bool,
     /// `--trigger` of the controller (lockstep needs `sensor`).
@@ -241,7 +250,12 @@ pub fn run_mujoco_graph(
         if o.lockstep {
             gait.arg("--lockstep");
         }
-        gait.args(&o.gait_args);
+        // Its log beside the HAL's: the ZMP figure draws the reference from it.
+        let gait_log = o.out.join(GAIT_LOG_FILE);
+        gait.args(["--stabiliser", if o.stabiliser { "on" } else { "off" }])
+            .arg("--log")
+            .arg(std::path::absolute(&gait_log).unwrap_or(gait_log))
+            .args(&o.gait_args);
         procs.push(spawn("sidestep gait", &mut gait)?);
         if o.lockstep && o.raise_lockstep_priority {
             if let Some(w) = procs.last().and_then(raise_priority) {

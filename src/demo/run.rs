@@ -131,6 +131,9 @@ pub struct MujocoDemoOptions {
     pub avoidance: bool,
     /// Without the harness: the robot walks on its own feet (and may fall).
     pub free: bool,
+    /// The gait's compliance stabiliser (free runs only; see
+    /// [`super::mujoco_graph::MujocoGraphOptions::stabiliser`]).
+    pub stabiliser: bool,
     pub trigger: crate::service::pacing::Trigger,
     /// Simulated seconds (lockstep and real time); default: the plan's duration.
     pub seconds: Option<f64>,
@@ -175,6 +178,7 @@ pub fn run_mujoco_demo(
             prefix: options.prefix.clone(),
             lockstep: options.lockstep,
             harness: !options.free,
+            stabiliser: options.free && options.stabiliser,
             avoidance: options.avoidance,
             trigger: options.trigger,
             seconds,

@@ -42,7 +42,7 @@ pub fn run(
 }
 
 /// A lockstep run of `scenario` with avoidance, free (no harness: the robot on
-/// its own feet, the HAL's fall detector on).
+/// its own feet, the HAL's fall detector on), the gait's stabiliser on.
 pub fn run_free(tag: &str, scenario: &str, seconds: f64) -> MujocoRun {
     run_graph(tag, scenario, true, true, Trigger::Sensor, seconds, false)
 }
@@ -66,6 +66,8 @@ fn run_graph(
         prefix: format!("sidestep_test_mujoco_{tag}_{}", std::process::id()),
         lockstep,
         harness,
+        // As the demo runs them: on when free, off in the harness.
+        stabiliser: !harness,
         avoidance,
         trigger,
         seconds,

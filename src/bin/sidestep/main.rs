@@ -73,6 +73,10 @@ enum Command {
         /// fall detector ends the run if it falls.
         #[arg(long)]
         free: bool,
+        /// MuJoCo `--free` only: the gait's compliance stabiliser off (it is on in
+        /// free runs, as in the paper's; off in the harness).
+        #[arg(long)]
+        no_stabiliser: bool,
         /// MuJoCo only: simulated seconds, lockstep or real time (default: the plan's).
         #[arg(long)]
         seconds: Option<f64>,
@@ -173,6 +177,7 @@ fn main() -> ExitCode {
             lockstep,
             no_avoidance,
             free,
+            no_stabiliser,
             seconds,
             trigger,
         } => {
@@ -184,8 +189,13 @@ fn main() -> ExitCode {
                 control_args.extend(["--priority".to_string(), p.to_string()]);
             }
             match hal {
-                DemoHal::Fake if lockstep || no_avoidance || free || seconds.is_some() => Err(
-                    "--lockstep, --no-avoidance, --free and --seconds are options of `--hal mujoco`"
+                DemoHal::Fake
+                    if lockstep || no_avoidance || free || no_stabiliser || seconds.is_some() =>
+                {
+                    Err("--lockstep, --no-avoidance, --free, --no-stabiliser and --seconds are options of `--hal mujoco`".into())
+                }
+                DemoHal::Mujoco if no_stabiliser && !free => Err(
+                    "--no-stabiliser is an option of `--free` (in the harness the stabiliser is off)"
                         .into(),
                 ),
                 DemoHal::Fake => service_cmd::demo(scenario, out, prefix, config, control_args)
@@ -201,6 +211,7 @@ fn main() -> ExitCode {
                     lockstep,
                     no_avoidance,
                     free,
+                    stabiliser: !no_stabiliser,
                     seconds,
                     trigger,
                 })

@@ -38,6 +38,10 @@ pub struct ScenarioArgs {
     /// fall detector ends a run that falls).
     #[arg(long)]
     pub free: bool,
+    /// `--hal mujoco --free`: the gait's compliance stabiliser off (on in free
+    /// runs, as in the paper's; off in the harness).
+    #[arg(long)]
+    pub no_stabiliser: bool,
     /// `--hal mujoco`: passed to `control --core` (-1: unpinned).
     #[arg(long, allow_hyphen_values = true)]
     pub core: Option<i64>,
@@ -85,8 +89,10 @@ pub fn run(args: ScenarioArgs) -> Result<(), String> {
     if args.hal == ScenarioHal::Mujoco {
         return run_mujoco(args);
     }
-    if args.free || args.core.is_some() || args.priority.is_some() {
-        return Err("--free, --core and --priority are options of `--hal mujoco`".into());
+    if args.free || args.no_stabiliser || args.core.is_some() || args.priority.is_some() {
+        return Err(
+            "--free, --no-stabiliser, --core and --priority are options of `--hal mujoco`".into(),
+        );
     }
     let config_path = args.config.clone().unwrap_or_else(default_config_path);
     let loaded = load_controller_config(&config_path).map_err(|e| e.to_string())?;
@@ -187,6 +193,12 @@ fn run_mujoco(args: ScenarioArgs) -> Result<(), String> {
     if args.lag_ms.is_some() || args.mcap.is_some() || args.config.is_some() {
         return Err("--lag-ms, --mcap and --config are options of the kinematic plant (the MuJoCo runs use config/coman_lockstep.toml)".into());
     }
+    if args.no_stabiliser && !args.free {
+        return Err(
+            "--no-stabiliser is an option of `--free` (in the harness the stabiliser is off)"
+                .into(),
+        );
+    }
     let scenarios = match (&args.scenario, args.all) {
         (_, true) => list_scenarios(&scenarios_dir()),
         (Some(s), false) => {
@@ -209,6 +221,7 @@ fn run_mujoco(args: ScenarioArgs) -> Result<(), String> {
             out: args.out.clone(),
             avoidance: !args.no_avoidance,
             free: args.free,
+            stabiliser: !args.no_stabiliser,
             figures: !args.no_figures,
             control_args,
             hal_args: Vec::new(),

@@ -532,6 +532,8 @@ pub struct MujocoDemoArgs {
     pub no_avoidance: bool,
     /// Without the harness (the fall detector on).
     pub free: bool,
+    /// The gait's compliance stabiliser (free runs only).
+    pub stabiliser: bool,
     pub seconds: Option<f64>,
     pub trigger: sidestep::service::pacing::Trigger,
 }
@@ -555,6 +557,7 @@ pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), CmdError> {
         lockstep: a.lockstep,
         avoidance: !a.no_avoidance,
         free: a.free,
+        stabiliser: a.stabiliser,
         trigger: if a.lockstep {
             Trigger::Sensor
         } else {
@@ -570,7 +573,11 @@ pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), CmdError> {
         "sidestep demo --hal mujoco: {} ({}, {}, trigger {}, avoidance {}) over iceoryx2 prefix {}, writing to {}",
         options.scenario,
         if options.lockstep { "lockstep" } else { "real time" },
-        if options.free { "free" } else { "harness" },
+        match (options.free, options.stabiliser) {
+            (true, true) => "free, stabiliser on",
+            (true, false) => "free, stabiliser off",
+            (false, _) => "harness",
+        },
         options.trigger,
         if options.avoidance { "on" } else { "off" },
         options.prefix,
