@@ -19,6 +19,9 @@
 //!
 //! Each hot configuration replays the run in order (≥ 9,900 ticks), so the warm start
 //! sees the real tick-to-tick drift; each cold one 1,000 ticks. Wall time only.
+//!
+//! `TICK_LATENCY_ONLY=hot-new` runs only the new path's hot rows (10× as many
+//! ticks), so that `perf record` on the bench binary sees nothing else.
 
 mod common;
 
@@ -134,6 +137,7 @@ fn controller(new: bool) -> ControllerModel {
 fn main() {
     // `cargo bench` passes --bench; `cargo test --benches` passes nothing: run small then.
     let quick = !std::env::args().any(|a| a == "--bench");
+    let hot_new_only = std::env::var("TICK_LATENCY_ONLY").is_ok_and(|v| v == "hot-new");
     let mut inputs = common::cross_legged_inputs();
     if quick {
         inputs.truncate(200);
@@ -163,6 +167,28 @@ fn main() {
         "max hot", "cold", "swept", "clar.%", "reh50", "p99"
     );
     let mut p50_new_hot = Vec::new();
+    if hot_new_only {
+        for (name, obstacles) in &configs {
+            let model = controller(true);
+            let hot = measure(
+                &model,
+                obstacles,
+                &inputs,
+                Mode::Hot,
+                10 * hot_ticks,
+                &mut buffer,
+            );
+            println!(
+                "{:>8} new | hot p50 {:>6.2} p99 {:>6.2} asm50 {:>6.2} slv50 {:>6.2}",
+                name,
+                us(&hot.tick, 0.5),
+                us(&hot.tick, 0.99),
+                us(&hot.assemble, 0.5),
+                us(&hot.solve, 0.5)
+            );
+        }
+        return;
+    }
     for (name, obstacles) in &configs {
         for new in [false, true] {
             let model = controller(new);
