@@ -17,6 +17,9 @@
 //! - per tick: the whole tick and its two stages, assemble (validation, kinematics,
 //!   distances, objective, bounds) and solve (the QP, integration, eq 31).
 //!
+//! - new path only: cold with the last 100 µs before the release spent spinning on
+//!   the core, and swept + rehearsed + spinning.
+//!
 //! Each hot configuration replays the run in order (≥ 9,900 ticks), so the warm start
 //! sees the real tick-to-tick drift; each cold one 1,000 ticks. Wall time only.
 //!
@@ -41,6 +44,24 @@ enum Mode {
     /// Cold + interference, then `TickWorkspace::rehearse` before the tick (as a
     /// loop that wakes a little early and warms the working set would).
     ColdSweptRehearsed,
+    /// Cold, but the last `SPIN` of the 5 ms spent spinning on the core (as a loop
+    /// that wakes early and busy-waits to the release would).
+    ColdSpun,
+    /// Cold + interference, rehearsed, then spinning the last `SPIN`.
+    ColdSweptRehearsedSpun,
+}
+
+/// The stretch before the release spent spinning in the `*Spun` modes.
+const SPIN: Duration = Duration::from_micros(100);
+
+/// Sleeps `total` less `SPIN`, then calls `before_spin` and spins to `total`.
+fn sleep_then_spin(total: Duration, before_spin: impl FnOnce()) {
+    let release = Instant::now() + total;
+    std::thread::sleep(total - SPIN);
+    before_spin();
+    while Instant::now() < release {
+        std::hint::spin_loop();
+    }
 }
 
 struct Percentiles {
@@ -103,6 +124,11 @@ fn measure(
                 sweep(buffer);
                 std::thread::sleep(Duration::from_millis(5));
                 ws.rehearse(model);
+            }
+            Mode::ColdSpun => sleep_then_spin(Duration::from_millis(5), || {}),
+            Mode::ColdSweptRehearsedSpun => {
+                sweep(buffer);
+                sleep_then_spin(Duration::from_millis(5), || ws.rehearse(model));
             }
         }
         let t0 = Instant::now();
@@ -239,6 +265,37 @@ fn main() {
                 us(&warmed.tick, 0.5), us(&warmed.tick, 0.99),
             );
         }
+    }
+    println!(
+        "new path, spinning the last {} µs before the release (p50 / p99, µs):",
+        SPIN.as_micros()
+    );
+    for (name, obstacles) in &configs {
+        let model = controller(true);
+        let spun = measure(
+            &model,
+            obstacles,
+            &inputs,
+            Mode::ColdSpun,
+            cold_ticks,
+            &mut buffer,
+        );
+        let both = measure(
+            &model,
+            obstacles,
+            &inputs,
+            Mode::ColdSweptRehearsedSpun,
+            cold_ticks,
+            &mut buffer,
+        );
+        println!(
+            "{:>8} new | cold+spin {:>6.2} / {:>6.2} | swept+rehearsed+spin {:>6.2} / {:>6.2}",
+            name,
+            us(&spun.tick, 0.5),
+            us(&spun.tick, 0.99),
+            us(&both.tick, 0.5),
+            us(&both.tick, 0.99),
+        );
     }
     if let [none, near, far, both] = p50_new_hot[..] {
         println!(

@@ -363,8 +363,16 @@ fn collision_rows(
             ws.problem.disable_row(row);
             continue;
         }
-        if let Some(mut r) = (row < ws.problem.n_rows()).then(|| ws.problem.rows.row_mut(row)) {
-            r.copy_from(&coefficients);
+        // Column-major C: row `row`'s coefficients at row + j·m (a plain strided
+        // write; nalgebra's row view goes element by element).
+        let m = ws.problem.rows.nrows();
+        if row < m {
+            let data = ws.problem.rows.as_mut_slice();
+            for (j, v) in coefficients.iter().enumerate() {
+                if let Some(dst) = data.get_mut(j * m + row) {
+                    *dst = *v;
+                }
+            }
         }
         if let Some(c) = ws.problem.rows_rhs.get_mut(row) {
             *c = rhs;

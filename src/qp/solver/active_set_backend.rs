@@ -19,8 +19,8 @@ pub(crate) struct ActiveSetBackend {
     relaxed: DualActiveSet,
     /// Problem row index of each live row.
     live: Vec<usize>,
-    /// Per problem row: in use this solve.
-    used: Vec<bool>,
+    /// Per problem row: the OR of its coefficients' bits, sign dropped.
+    nonzero: Vec<u64>,
     /// Live rows' coefficients, row-major (k × 12).
     coeffs: Vec<f64>,
     /// Live rows' right-hand sides.
@@ -37,7 +37,7 @@ impl ActiveSetBackend {
             hard: DualActiveSet::new(N_VARS, n_rows + 2 * N_VARS),
             relaxed: DualActiveSet::new(N_VARS + n_rows, 2 * n_rows + 2 * N_VARS),
             live: vec![0; n_rows],
-            used: vec![false; n_rows],
+            nonzero: vec![0; n_rows],
             coeffs: vec![0.0; n_rows * N_VARS],
             rhs: vec![0.0; n_rows],
             n_live: 0,
@@ -46,31 +46,35 @@ impl ActiveSetBackend {
     }
 
     /// Copies the rows in use (any nonzero coefficient, or c > 0) row-major.
-    /// Reads C column by column, in its storage order.
+    /// Reads C column by column, in its storage order: per row, an OR of its
+    /// coefficients' bits without the sign (zero iff every one is ±0), which
+    /// the compiler vectorises.
     fn load_rows(&mut self, problem: &QpProblem) {
         let m = problem
             .rows
             .nrows()
             .min(problem.rows_rhs.len())
-            .min(self.live.len());
-        let used = &mut self.used;
-        for (u, c) in used.iter_mut().zip(problem.rows_rhs.iter()).take(m) {
-            *u = *c > 0.0;
-        }
+            .min(self.live.len())
+            .min(self.nonzero.len());
+        let nonzero = &mut self.nonzero[..m];
+        nonzero.fill(0);
         let data = problem.rows.as_slice();
         let stride = problem.rows.nrows();
         for j in 0..N_VARS {
             let Some(column) = data.get(j * stride..j * stride + m) else {
                 break;
             };
-            for (u, v) in used.iter_mut().zip(column) {
-                *u |= *v != 0.0;
+            for (u, v) in nonzero.iter_mut().zip(column) {
+                *u |= v.to_bits() << 1;
             }
         }
         let mut k = 0;
-        for (i, _) in used.iter().enumerate().take(m).filter(|(_, u)| **u) {
+        for (i, (bits, c)) in nonzero.iter().zip(problem.rows_rhs.iter()).enumerate() {
+            if *bits == 0 && *c <= 0.0 {
+                continue;
+            }
             self.live[k] = i;
-            self.rhs[k] = problem.rows_rhs[i];
+            self.rhs[k] = *c;
             for j in 0..N_VARS {
                 self.coeffs[k * N_VARS + j] = data.get(j * stride + i).copied().unwrap_or(0.0);
             }
@@ -92,7 +96,6 @@ impl ActiveSetBackend {
     pub(crate) fn solve_hard(
         &mut self,
         problem: &QpProblem,
-        p_sym: &VarMatrix,
         start: Option<&SolutionState>,
         settings: &DualSettings,
         x: &mut VarVector,
@@ -100,8 +103,15 @@ impl ActiveSetBackend {
     ) -> DualResult {
         self.load_rows(problem);
         let (h, g) = self.hard.data_mut(N_VARS);
-        for (dst, src) in h.iter_mut().zip(p_sym.iter()) {
-            *dst = *src;
+        // P's upper triangle, mirrored straight into the solver's buffer.
+        if h.len() == N_VARS * N_VARS {
+            for col in 0..N_VARS {
+                for row in 0..=col {
+                    let v = problem.hessian[(row, col)];
+                    h[col * N_VARS + row] = v;
+                    h[row * N_VARS + col] = v;
+                }
+            }
         }
         for (dst, src) in g.iter_mut().zip(problem.gradient.iter()) {
             *dst = *src;

@@ -120,7 +120,6 @@ impl QpSolver {
         if !problem.is_valid(self.n_rows) {
             return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
         }
-        problem.symmetric_hessian_to(&mut self.p_sym);
         let hard = self.solve_hard(problem, x);
         if hard.status != QpStatus::Infeasible {
             return hard;
@@ -213,11 +212,16 @@ impl QpSolver {
         }
     }
 
-    /// Solves the hard QP (P already mirrored into `p_sym`) on the configured backend.
+    /// Solves the hard QP on the configured backend. The `active_set` backend
+    /// mirrors P into its own buffer; the paths that read `p_sym` (the warm
+    /// start of the `clarabel` backend, Clarabel's certificate) mirror it first.
     fn solve_hard(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
         match self.settings.backend {
             SolverBackend::ActiveSet => self.solve_active_set(problem, x),
-            SolverBackend::Clarabel => self.solve_warm_then_clarabel(problem, x),
+            SolverBackend::Clarabel => {
+                problem.symmetric_hessian_to(&mut self.p_sym);
+                self.solve_warm_then_clarabel(problem, x)
+            }
         }
     }
 
@@ -237,14 +241,9 @@ impl QpSolver {
         let dual_settings = self.dual_settings();
         let warm = self.settings.warm_start_enabled;
         let start = warm.then_some(&self.accepted);
-        let result = self.active_set.solve_hard(
-            problem,
-            &self.p_sym,
-            start,
-            &dual_settings,
-            x,
-            &mut self.candidate,
-        );
+        let result =
+            self.active_set
+                .solve_hard(problem, start, &dual_settings, x, &mut self.candidate);
         let steps = result.iterations;
         match result.status {
             DualStatus::Optimal => {
@@ -281,6 +280,7 @@ impl QpSolver {
         }
         x.fill(0.0);
         self.fallbacks.hard += 1;
+        problem.symmetric_hessian_to(&mut self.p_sym);
         self.solve_clarabel(problem, x, steps)
     }
 

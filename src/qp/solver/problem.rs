@@ -19,6 +19,9 @@ pub type VarMatrix = SMatrix<f64, N_VARS, N_VARS>;
 /// Right-hand side given to a disabled row: `0·x ≥ −1` always holds with slack 1.
 pub const DISABLED_ROW_RHS: f64 = -1.0;
 
+/// The exponent field of an f64: all ones for ±∞ and NaN.
+const EXPONENT_BITS: u64 = 0x7ff0_0000_0000_0000;
+
 /// Problem data of one tick, filled in place by the assembly stage.
 #[derive(Clone, Debug)]
 pub struct QpProblem {
@@ -66,7 +69,15 @@ impl QpProblem {
         if i >= self.n_rows() || i >= self.rows.nrows() {
             return;
         }
-        self.rows.row_mut(i).fill(0.0);
+        // Column-major: row i's coefficients at i, i + m, i + 2m, … (a plain
+        // strided loop; nalgebra's row view iterates element by element).
+        let m = self.rows.nrows();
+        let data = self.rows.as_mut_slice();
+        for j in 0..N_VARS {
+            if let Some(v) = data.get_mut(j * m + i) {
+                *v = 0.0;
+            }
+        }
         if let Some(rhs) = self.rows_rhs.get_mut(i) {
             *rhs = DISABLED_ROW_RHS;
         }
@@ -81,20 +92,29 @@ impl QpProblem {
         {
             return false;
         }
-        // v · 0 is 0 for a finite v and NaN otherwise: one branch-free pass over
-        // each contiguous buffer (the element iterators of nalgebra cost more
-        // than the check itself).
-        let all_finite = |values: &[f64]| values.iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0;
-        let upper_finite = (0..N_VARS).all(|j| (0..=j).all(|i| self.hessian[(i, j)].is_finite()));
+        // A value is finite when its exponent bits are not all ones. One `&` per
+        // entry: associative, so the compiler vectorises the pass (a fold of
+        // `acc + v·0` is a chain of dependent adds, 4 cycles an entry).
+        let all_finite = |values: &[f64]| {
+            values.iter().fold(true, |acc, v| {
+                acc & (v.to_bits() & EXPONENT_BITS != EXPONENT_BITS)
+            })
+        };
+        let mut upper_finite = true;
+        for j in 0..N_VARS {
+            upper_finite &= all_finite(&self.hessian.as_slice()[j * N_VARS..=j * N_VARS + j]);
+        }
         upper_finite
-            && all_finite(self.gradient.as_slice())
-            && all_finite(self.rows.as_slice())
-            && all_finite(self.rows_rhs.as_slice())
-            && self
+            & all_finite(self.gradient.as_slice())
+            & all_finite(self.rows.as_slice())
+            & all_finite(self.rows_rhs.as_slice())
+            & all_finite(self.lower.as_slice())
+            & all_finite(self.upper.as_slice())
+            & self
                 .lower
                 .iter()
                 .zip(self.upper.iter())
-                .all(|(l, u)| l.is_finite() && u.is_finite() && l <= u)
+                .fold(true, |acc, (l, u)| acc & (l <= u))
     }
 
     /// Writes the symmetric Hessian mirrored from P's upper triangle into `out`.

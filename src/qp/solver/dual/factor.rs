@@ -20,6 +20,8 @@ pub(crate) struct Factor {
     q: usize,
     j: Vec<f64>,
     r: Vec<f64>,
+    /// Per variable: the first index of its diagonal block of G (`reset`).
+    block_start: Vec<usize>,
 }
 
 impl Factor {
@@ -31,6 +33,7 @@ impl Factor {
             q: 0,
             j: vec![0.0; capacity * capacity],
             r: vec![0.0; capacity * capacity],
+            block_start: vec![0; capacity],
         }
     }
 
@@ -52,17 +55,26 @@ impl Factor {
     /// Starts from G (n × n column-major, symmetric; its lower triangle is read):
     /// J = L⁻ᵀ, no active constraint. False if n exceeds the capacity or G is
     /// not (numerically) positive definite.
+    ///
+    /// G is often block diagonal (the tick's P: the two legs' joints are coupled
+    /// only by rows, never by the objective; the relaxed QP's slacks). L and L⁻¹
+    /// then have the same blocks, so the factorisation and the inversion skip the
+    /// zero blocks: two 6 × 6 problems instead of one 12 × 12 for the tick's P.
+    /// The blocks are found from G's exact zeros, so the result is the dense one.
     pub(crate) fn reset(&mut self, n: usize, g: &[f64]) -> bool {
-        if n == 0 || n > self.capacity || g.len() < n * n {
+        if n == 0 || n > self.capacity || g.len() < n * n || self.block_start.len() < n {
             return false;
         }
         self.n = n;
         self.q = 0;
+        find_blocks(n, g, &mut self.block_start);
+        let starts = &self.block_start[..n];
         // Cholesky G = L Lᵀ into r (L[row, col] at col·n + row).
         let l = &mut self.r;
         for c in 0..n {
+            let b0 = starts[c];
             let mut diag = g[c * n + c];
-            for t in 0..c {
+            for t in b0..c {
                 diag -= l[t * n + c] * l[t * n + c];
             }
             // Written so that NaN fails; a pivot this small relative to G's own
@@ -74,20 +86,29 @@ impl Factor {
             let pivot = diag.sqrt();
             l[c * n + c] = pivot;
             for row in (c + 1)..n {
+                if starts[row] != b0 {
+                    l[c * n + row] = 0.0;
+                    continue;
+                }
                 let mut v = g[c * n + row];
-                for t in 0..c {
+                for t in b0..c {
                     v -= l[t * n + row] * l[t * n + c];
                 }
                 l[c * n + row] = v / pivot;
             }
         }
-        // J = L⁻ᵀ: row a of J is column a of L⁻¹ (solve L m = e_a forwards).
+        // J = L⁻ᵀ: row a of J is column a of L⁻¹ (solve L m = e_a forwards);
+        // zero outside a's block.
         for a in 0..n {
             for b in 0..a {
                 self.j[b * n + a] = 0.0;
             }
             self.j[a * n + a] = 1.0 / l[a * n + a];
             for b in (a + 1)..n {
+                if starts[b] != starts[a] {
+                    self.j[b * n + a] = 0.0;
+                    continue;
+                }
                 let mut s = 0.0;
                 for t in a..b {
                     s += l[t * n + b] * self.j[t * n + a];
@@ -201,6 +222,28 @@ impl Factor {
     }
 }
 
+/// The diagonal blocks of G (n × n column-major, lower triangle read): writes
+/// into `starts[i]` the first index of the block holding i. A block ends before
+/// s when every entry G[r, c] with r ≥ s > c is exactly zero.
+fn find_blocks(n: usize, g: &[f64], starts: &mut [usize]) {
+    // first[r] = the first column c ≤ r with G[r, c] ≠ 0 (r itself if none),
+    // then a suffix minimum: s starts a block iff min over r ≥ s of first[r] ≥ s.
+    let mut reach = n;
+    for r in (0..n).rev() {
+        let first = (0..r).find(|&c| g[c * n + r] != 0.0).unwrap_or(r);
+        reach = reach.min(first);
+        // reach ≤ r; equality means no row from r on reaches left of r.
+        starts[r] = usize::from(reach == r);
+    }
+    let mut start = 0;
+    for (i, s) in starts.iter_mut().enumerate().take(n) {
+        if *s == 1 {
+            start = i;
+        }
+        *s = start;
+    }
+}
+
 /// (J[:, a], J[:, a+1]) ← (c·J[:, a] + s·J[:, a+1], −s·J[:, a] + c·J[:, a+1]).
 fn rotate_columns(j: &mut [f64], n: usize, a: usize, c: f64, s: f64) {
     let Some(block) = j.get_mut(a * n..(a + 2) * n) else {
@@ -211,5 +254,79 @@ fn rotate_columns(j: &mut [f64], n: usize, a: usize, c: f64, s: f64) {
         let (u, v) = (*x, *y);
         *x = c * u + s * v;
         *y = -s * u + c * v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// G = AᵀA + I (n × n column-major) with every entry between different
+    /// blocks of `split` (block starts) zeroed, as the tick's P and the relaxed
+    /// QP's Hessian are: still positive definite (a principal block of each).
+    fn blocked_spd(n: usize, seed: &[f64], splits: &[usize]) -> Vec<f64> {
+        let block = |i: usize| splits.iter().filter(|&&s| s <= i).count();
+        let mut g = vec![0.0; n * n];
+        for c in 0..n {
+            for r in 0..n {
+                if block(r) != block(c) {
+                    continue;
+                }
+                let mut s = if r == c { 1.0 } else { 0.0 };
+                for k in 0..n {
+                    s += seed[(k * n + r) % seed.len()] * seed[(k * n + c) % seed.len()];
+                }
+                g[c * n + r] = s;
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn blocks_are_found_from_exact_zeros() {
+        let n = 5;
+        let g = blocked_spd(n, &[0.3, -0.7, 1.1, 0.2, -0.4, 0.9, 0.5], &[2, 3]);
+        let mut starts = vec![9; n];
+        find_blocks(n, &g, &mut starts);
+        assert_eq!(starts, vec![0, 0, 2, 3, 3]);
+        let dense = blocked_spd(n, &[0.3, -0.7, 1.1, 0.2, -0.4, 0.9, 0.5], &[]);
+        find_blocks(n, &dense, &mut starts);
+        assert_eq!(starts, vec![0; n]);
+    }
+
+    proptest! {
+        /// With or without blocks, J = L⁻ᵀ: upper triangular and JᵀGJ = I.
+        #[test]
+        fn the_block_factor_inverts_g(
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            n in 1usize..14,
+            cut_a in 0usize..14,
+            cut_b in 0usize..14,
+        ) {
+            let splits: Vec<usize> = [cut_a, cut_b].into_iter().filter(|&c| c > 0 && c < n).collect();
+            let g = blocked_spd(n, &seed, &splits);
+            let mut f = Factor::new(14);
+            prop_assert!(f.reset(n, &g));
+            let j = f.j();
+            for c in 0..n {
+                for r in (c + 1)..n {
+                    prop_assert_eq!(j[c * n + r], 0.0);
+                }
+            }
+            for a in 0..n {
+                for b in 0..n {
+                    // (JᵀGJ)[a, b] = Σ J[r, a] G[r, s] J[s, b]
+                    let mut v = 0.0;
+                    for r in 0..n {
+                        for s in 0..n {
+                            v += j[a * n + r] * g[s * n + r] * j[b * n + s];
+                        }
+                    }
+                    let want = if a == b { 1.0 } else { 0.0 };
+                    prop_assert!((v - want).abs() < 1e-9, "({a}, {b}): {v}");
+                }
+            }
+        }
     }
 }
