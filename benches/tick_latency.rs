@@ -17,8 +17,14 @@
 //! - per tick: the whole tick and its two stages, assemble (validation, kinematics,
 //!   distances, objective, bounds) and solve (the QP, integration, eq 31).
 //!
+//! - new path only: cold with the last 100 µs before the release spent spinning on
+//!   the core, and swept + rehearsed + spinning.
+//!
 //! Each hot configuration replays the run in order (≥ 9,900 ticks), so the warm start
 //! sees the real tick-to-tick drift; each cold one 1,000 ticks. Wall time only.
+//!
+//! `TICK_LATENCY_ONLY=hot-new` runs only the new path's hot rows (10× as many
+//! ticks), so that `perf record` on the bench binary sees nothing else.
 
 mod common;
 
@@ -38,6 +44,24 @@ enum Mode {
     /// Cold + interference, then `TickWorkspace::rehearse` before the tick (as a
     /// loop that wakes a little early and warms the working set would).
     ColdSweptRehearsed,
+    /// Cold, but the last `SPIN` of the 5 ms spent spinning on the core (as a loop
+    /// that wakes early and busy-waits to the release would).
+    ColdSpun,
+    /// Cold + interference, rehearsed, then spinning the last `SPIN`.
+    ColdSweptRehearsedSpun,
+}
+
+/// The stretch before the release spent spinning in the `*Spun` modes.
+const SPIN: Duration = Duration::from_micros(100);
+
+/// Sleeps `total` less `SPIN`, then calls `before_spin` and spins to `total`.
+fn sleep_then_spin(total: Duration, before_spin: impl FnOnce()) {
+    let release = Instant::now() + total;
+    std::thread::sleep(total - SPIN);
+    before_spin();
+    while Instant::now() < release {
+        std::hint::spin_loop();
+    }
 }
 
 struct Percentiles {
@@ -101,6 +125,11 @@ fn measure(
                 std::thread::sleep(Duration::from_millis(5));
                 ws.rehearse(model);
             }
+            Mode::ColdSpun => sleep_then_spin(Duration::from_millis(5), || {}),
+            Mode::ColdSweptRehearsedSpun => {
+                sweep(buffer);
+                sleep_then_spin(Duration::from_millis(5), || ws.rehearse(model));
+            }
         }
         let t0 = Instant::now();
         let assembled = assemble(model, &mut ws, &i, &mut out);
@@ -134,6 +163,7 @@ fn controller(new: bool) -> ControllerModel {
 fn main() {
     // `cargo bench` passes --bench; `cargo test --benches` passes nothing: run small then.
     let quick = !std::env::args().any(|a| a == "--bench");
+    let hot_new_only = std::env::var("TICK_LATENCY_ONLY").is_ok_and(|v| v == "hot-new");
     let mut inputs = common::cross_legged_inputs();
     if quick {
         inputs.truncate(200);
@@ -163,6 +193,28 @@ fn main() {
         "max hot", "cold", "swept", "clar.%", "reh50", "p99"
     );
     let mut p50_new_hot = Vec::new();
+    if hot_new_only {
+        for (name, obstacles) in &configs {
+            let model = controller(true);
+            let hot = measure(
+                &model,
+                obstacles,
+                &inputs,
+                Mode::Hot,
+                10 * hot_ticks,
+                &mut buffer,
+            );
+            println!(
+                "{:>8} new | hot p50 {:>6.2} p99 {:>6.2} asm50 {:>6.2} slv50 {:>6.2}",
+                name,
+                us(&hot.tick, 0.5),
+                us(&hot.tick, 0.99),
+                us(&hot.assemble, 0.5),
+                us(&hot.solve, 0.5)
+            );
+        }
+        return;
+    }
     for (name, obstacles) in &configs {
         for new in [false, true] {
             let model = controller(new);
@@ -213,6 +265,37 @@ fn main() {
                 us(&warmed.tick, 0.5), us(&warmed.tick, 0.99),
             );
         }
+    }
+    println!(
+        "new path, spinning the last {} µs before the release (p50 / p99, µs):",
+        SPIN.as_micros()
+    );
+    for (name, obstacles) in &configs {
+        let model = controller(true);
+        let spun = measure(
+            &model,
+            obstacles,
+            &inputs,
+            Mode::ColdSpun,
+            cold_ticks,
+            &mut buffer,
+        );
+        let both = measure(
+            &model,
+            obstacles,
+            &inputs,
+            Mode::ColdSweptRehearsedSpun,
+            cold_ticks,
+            &mut buffer,
+        );
+        println!(
+            "{:>8} new | cold+spin {:>6.2} / {:>6.2} | swept+rehearsed+spin {:>6.2} / {:>6.2}",
+            name,
+            us(&spun.tick, 0.5),
+            us(&spun.tick, 0.99),
+            us(&both.tick, 0.5),
+            us(&both.tick, 0.99),
+        );
     }
     if let [none, near, far, both] = p50_new_hot[..] {
         println!(
