@@ -31,6 +31,7 @@ fn coman_legs() -> [LegSpec; 2] {
             .map(|j| j.as_str().expect("joint name").to_owned())
             .collect(),
         sole_frame: leg["sole_frame"].as_str().expect("sole_frame").to_owned(),
+        sole_offset: nalgebra::Isometry3::identity(),
     };
     [spec(&legs[0]), spec(&legs[1])]
 }

@@ -39,15 +39,23 @@ pub struct LegSection {
     pub name: String,
     /// Joint names, proximal to distal.
     pub joints: Vec<String>,
-    /// Fixed frame at the sole, below the ankle.
+    /// URDF link the sole is fixed to (a sole link, or the last ankle link).
     pub sole_frame: String,
+    /// Optional: the sole's origin in the `sole_frame` link's frame (m); default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sole_offset_xyz_m: Option<[f64; 3]>,
+    /// Optional: the sole's rotation in that frame, URDF roll-pitch-yaw (rad); default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sole_offset_rpy_rad: Option<[f64; 3]>,
 }
 
 /// `[joints]`: velocity limits and the nominal stance.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 pub struct JointsSection {
-    /// |q̇| limit for every joint (rad/s); the URDF's values are placeholders.
-    pub velocity_limit_rad_s: f64,
+    /// Optional: one |q̇| limit for every joint (rad/s), for a URDF whose values are
+    /// placeholders (COMAN's). Absent: each joint's URDF `<limit velocity>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_limit_rad_s: Option<f64>,
     /// Stance per leg, in chain order (rad); both legs use it.
     pub stance_rad: Vec<f64>,
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::loader::parse_toml;
 use super::problems::{read_text, ConfigError, Problems};
-use super::schema::{ControllerConfig, SegmentSection};
+use super::schema::{ControllerConfig, LegSection, SegmentSection};
 use crate::model::{LegSpec, ModelError, RobotModel, LEG_JOINTS};
 
 /// Segment parts each leg must have, in the order the controller indexes them.
@@ -65,6 +65,16 @@ fn build_model(
     }
     let mut ok = true;
     for (i, leg) in config.robot.legs.iter().enumerate() {
+        let offset = [&leg.sole_offset_xyz_m, &leg.sole_offset_rpy_rad];
+        for (key, value) in ["sole_offset_xyz_m", "sole_offset_rpy_rad"]
+            .iter()
+            .zip(offset)
+        {
+            if value.is_some_and(|v| !v.iter().all(|x| x.is_finite())) {
+                problems.push(format!("robot.legs[{i}].{key}"), "must be finite");
+                ok = false;
+            }
+        }
         if leg.joints.len() != LEG_JOINTS {
             problems.push(
                 format!("robot.legs[{i}].joints"),
@@ -86,6 +96,7 @@ fn build_model(
             name: leg.name.clone(),
             joints: leg.joints.clone(),
             sole_frame: leg.sole_frame.clone(),
+            sole_offset: sole_offset(leg),
         }
     });
     match RobotModel::from_urdf_file(urdf, &config.robot.base_link, &specs) {
@@ -95,6 +106,17 @@ fn build_model(
             None
         }
     }
+}
+
+/// The sole in its URDF link's frame: the optional offset keys, URDF rpy convention
+/// (fixed X, then Y, then Z, as the model reads joint origins).
+fn sole_offset(leg: &LegSection) -> nalgebra::Isometry3<f64> {
+    let [x, y, z] = leg.sole_offset_xyz_m.unwrap_or_default();
+    let [roll, pitch, yaw] = leg.sole_offset_rpy_rad.unwrap_or_default();
+    nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::new(x, y, z),
+        nalgebra::UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+    )
 }
 
 /// Maps a model error to the config key that caused it.
@@ -116,11 +138,9 @@ fn model_error_key(e: &ModelError, config: &ControllerConfig) -> String {
 
 fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Problems) {
     p.positive("robot.period_s", c.robot.period_s, f64::INFINITY);
-    p.positive(
-        "joints.velocity_limit_rad_s",
-        c.joints.velocity_limit_rad_s,
-        f64::INFINITY,
-    );
+    if let Some(v) = c.joints.velocity_limit_rad_s {
+        p.positive("joints.velocity_limit_rad_s", v, f64::INFINITY);
+    }
     if c.joints.stance_rad.len() != LEG_JOINTS {
         p.push(
             "joints.stance_rad",

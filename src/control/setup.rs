@@ -162,7 +162,12 @@ impl ControllerModel {
         }
         let jt = &c.joint_tasks;
         let obstacle_reach_m = leg_reach_m(&robot, &segments) + c.velocity_damper.d_i_m;
-        let velocity_limit_rad_s = JointVector::repeat(c.joints.velocity_limit_rad_s);
+        // One limit for all joints when the config gives it (COMAN's URDF values are
+        // placeholders), else each joint's URDF limit.
+        let velocity_limit_rad_s = match c.joints.velocity_limit_rad_s {
+            Some(v) => JointVector::repeat(v),
+            None => *robot.velocity_limits_rad_s(),
+        };
         let sv = &c.service;
         let ns = |s: f64| (s * 1e9).round().max(0.0) as u64;
         let supervision = SupervisorSettings {

@@ -3,20 +3,52 @@
 
 use std::collections::HashMap;
 
+use nalgebra::Isometry3;
 use urdf_rs::{Joint, JointType, Robot};
 
 use super::{ModelError, LEG_JOINTS};
 
 /// One leg as the config names it: joints proximal → distal and the sole frame (a URDF
-/// link, usually fixed to the foot).
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// link, usually fixed to the foot, plus an optional fixed offset).
+#[derive(Clone, Debug, PartialEq)]
 pub struct LegSpec {
     /// Leg name used in messages ("left", "right").
     pub name: String,
     /// The leg's six revolute joints, base → sole.
     pub joints: Vec<String>,
-    /// URDF link at the end of the chain whose pose and Jacobian are the sole's.
+    /// URDF link at the end of the chain; the sole is this link's frame moved by
+    /// `sole_offset`.
     pub sole_frame: String,
+    /// The sole in the `sole_frame` link's frame (identity when the URDF has a sole
+    /// link; the Unitree G1's has none, its sole is below the ankle-roll link).
+    pub sole_offset: Isometry3<f64>,
+}
+
+impl LegSpec {
+    /// A leg whose sole is the URDF link `sole_frame` itself.
+    pub fn new(name: &str, joints: &[&str], sole_frame: &str) -> Self {
+        Self {
+            name: name.to_owned(),
+            joints: joints.iter().map(|j| (*j).to_owned()).collect(),
+            sole_frame: sole_frame.to_owned(),
+            sole_offset: Isometry3::identity(),
+        }
+    }
+
+    /// Whether the sole differs from its URDF link (a model link of its own then).
+    pub fn has_sole_offset(&self) -> bool {
+        self.sole_offset != Isometry3::identity()
+    }
+
+    /// Name of the model link that carries the sole: `sole_frame`, or
+    /// `<sole_frame>+sole_offset` when there is an offset (never a URDF name).
+    pub fn sole_link_name(&self) -> String {
+        if self.has_sole_offset() {
+            format!("{}+sole_offset", self.sole_frame)
+        } else {
+            self.sole_frame.clone()
+        }
+    }
 }
 
 /// One leg's checked path, base → sole: every joint met, fixed ones included; its

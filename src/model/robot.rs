@@ -135,6 +135,19 @@ impl RobotModel {
                 });
                 parent = links.len() - 1;
             }
+            if leg.has_sole_offset() {
+                // The sole as a fixed child of its URDF link: the kinematics treats it as
+                // any fixed joint, so poses and Jacobians need nothing else.
+                links.push(ChainLink {
+                    name: leg.sole_link_name(),
+                    parent,
+                    parent_T_joint: leg.sole_offset,
+                    joint: None,
+                    leg: Some(leg_index),
+                    joints_above,
+                });
+                parent = links.len() - 1;
+            }
             sole_index[leg_index] = parent;
         }
         if u16::try_from(links.len()).is_err() {
@@ -221,6 +234,24 @@ impl RobotModel {
     /// The sole frame's link of `leg`; the base link for a leg index other than 0 or 1.
     pub fn sole_link(&self, leg: usize) -> LinkId {
         self.sole_links.get(leg).copied().unwrap_or(LinkId(0))
+    }
+
+    /// Unit axis of joint `index` (joint-vector order) in its joint frame, as the URDF
+    /// gives it; `None` for an index out of range.
+    pub fn joint_axis(&self, index: usize) -> Option<Vector3<f64>> {
+        self.links
+            .iter()
+            .filter_map(|l| l.joint.as_ref())
+            .find(|j| j.index == index)
+            .map(|j| j.axis.into_inner())
+    }
+
+    /// The fixed transform of a link in its parent chain link's frame (the URDF joint
+    /// origin, or the sole offset); identity for the base and ids out of range.
+    pub fn parent_T_link(&self, id: LinkId) -> Isometry3<f64> {
+        self.links
+            .get(usize::from(id.0))
+            .map_or_else(Isometry3::identity, |l| l.parent_T_joint)
     }
 
     /// Number of chain links (ids 0..n are valid; 0 is the base).

@@ -33,6 +33,7 @@ pub(super) fn coman_legs() -> [LegSpec; 2] {
             .map(|j| j.as_str().unwrap().to_owned())
             .collect(),
         sole_frame: leg["sole_frame"].as_str().unwrap().to_owned(),
+        sole_offset: nalgebra::Isometry3::identity(),
     };
     [spec(&legs[0]), spec(&legs[1])]
 }

@@ -29,6 +29,7 @@ pub fn check_config(file: Option<PathBuf>) -> Result<(), String> {
             model.velocity_limit_rad_s[i]
         );
     }
+    print_chains(&loaded, &model);
     println!("\ncollision volumes (outside = core swept by the radius)");
     for line in volume_table(&model, robot) {
         println!("{line}");
@@ -82,6 +83,43 @@ pub fn check_config(file: Option<PathBuf>) -> Result<(), String> {
     Ok(())
 }
 
+/// Each leg's chain as the URDF gives it (joint, axis) and its sole (URDF link plus
+/// offset), with the sole's pose at the stance.
+fn print_chains(loaded: &sidestep::config::LoadedConfig, model: &ControllerModel) {
+    let robot = &model.robot;
+    let mut ws = KinematicsWorkspace::new(robot);
+    forward_kinematics(robot, &mut ws, &model.stance_rad);
+    let base = robot.link_name(sidestep::model::LinkId(0));
+    for (leg, spec) in loaded.config.robot.legs.iter().enumerate().take(2) {
+        println!("\n{} leg chain: {base}", spec.name);
+        for (j, name) in spec.joints.iter().enumerate() {
+            let index = leg * sidestep::model::LEG_JOINTS + j;
+            let axis = robot.joint_axis(index).unwrap_or_default();
+            println!(
+                "  -> {name} (axis {:+.3} {:+.3} {:+.3})",
+                axis.x, axis.y, axis.z
+            );
+        }
+        let sole = robot.sole_link(leg);
+        let offset = robot.parent_T_link(sole);
+        if robot.link_name(sole) == spec.sole_frame {
+            println!("  -> sole: URDF link {}", spec.sole_frame);
+        } else {
+            let t = offset.translation.vector;
+            let (r, p, y) = offset.rotation.euler_angles();
+            println!(
+                "  -> sole: URDF link {} + offset xyz [{:.4} {:.4} {:.4}] m, rpy [{:.4} {:.4} {:.4}] rad",
+                spec.sole_frame, t.x, t.y, t.z, r, p, y
+            );
+        }
+        let at = ws.pelvis_T_sole(leg).translation.vector;
+        println!(
+            "  sole at the stance: [{:+.4} {:+.4} {:+.4}] m in {base}",
+            at.x, at.y, at.z
+        );
+    }
+}
+
 pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), String> {
     if q.len() != 12 {
         return Err(format!("--q needs 12 joint angles (rad), got {}", q.len()));
@@ -114,7 +152,8 @@ pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), 
         }));
     }
     if json {
-        let doc = serde_json::json!({ "frame": "pelvis (Waist)", "q_rad": q, "soles": legs });
+        let frame = robot.link_name(sidestep::model::LinkId(0));
+        let doc = serde_json::json!({ "frame": frame, "q_rad": q, "soles": legs });
         println!(
             "{}",
             serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?
