@@ -12,7 +12,7 @@ use super::scenario_spec::ObstacleSpec;
 use crate::collision::point_segment_distance_m;
 
 /// The sole rectangle about the ankle axis, in the sole frame (m).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
 pub struct FootRectangle {
     /// Rear edge (m, sole x).
     pub x_min_m: f64,
@@ -22,6 +22,13 @@ pub struct FootRectangle {
     pub half_width_m: f64,
     /// Height of the foot volume above the sole (m).
     pub height_m: f64,
+}
+
+impl Default for FootRectangle {
+    /// COMAN's foot, [`FootRectangle::PAPER`].
+    fn default() -> Self {
+        Self::PAPER
+    }
 }
 
 impl FootRectangle {

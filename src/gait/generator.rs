@@ -83,7 +83,7 @@ impl GaitGenerator {
             spec.preview.r,
             n,
         )?;
-        let rect = FootRectangle::PAPER;
+        let rect = spec.foot;
         let start = zmp_reference_at(&plan, &rect, 0);
         let mut preview = PreviewController::new(gains, start);
         preview.refill(|j| zmp_reference_at(&plan, &rect, j));

@@ -26,6 +26,7 @@ pub mod frames;
 pub mod generator;
 pub mod preview;
 pub mod sample;
+pub mod scaling;
 mod scenario_load;
 pub mod scenario_spec;
 mod scenario_validate;

@@ -90,6 +90,11 @@ pub struct ScenarioSpec {
     /// Obstacle boxes in the world frame. Optional: none if absent.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// The sole rectangle of the robot that walks it. Optional: COMAN's (the paper's
+    /// 0.14 × 0.09 m); a scenario scaled to another robot carries that robot's
+    /// (`gait::scaling`).
+    #[serde(default)]
+    pub foot: super::foot_geometry::FootRectangle,
     /// Active compliance stabiliser (paper Sec III, its ref [19]). Optional table,
     /// every key optional: the defaults of [`StabiliserSpec`].
     #[serde(default)]

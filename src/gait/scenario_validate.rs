@@ -1,7 +1,7 @@
 //! Semantic checks of a parsed [`ScenarioSpec`]: every problem is collected, none
 //! stops the others. Setup code only.
 
-use super::foot_geometry::{rectangle_distance_m, FootRectangle};
+use super::foot_geometry::rectangle_distance_m;
 use super::footstep_plan::FootstepPlan;
 use super::scenario_spec::{CartesianDof, Problem, ScenarioSpec, StabiliserSpec};
 use crate::config::Problems;
@@ -175,7 +175,7 @@ pub fn validate(spec: &ScenarioSpec) -> Vec<Problem> {
 /// Each landing footstep must leave a gap to the support foot it lands beside.
 fn check_footsteps_apart(spec: &ScenarioSpec, p: &mut Problems) {
     let plan = FootstepPlan::from_spec(spec);
-    let rect = FootRectangle::PAPER;
+    let rect = spec.foot;
     for k in 0..plan.step_count() {
         let (Some(landing), Some(support)) = (plan.footstep(k), plan.support_footstep(k)) else {
             continue;

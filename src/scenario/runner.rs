@@ -72,6 +72,8 @@ pub struct ScenarioRun {
     pub planned_footsteps: Vec<PlannedStep>,
     pub final_footsteps: Vec<PlannedStep>,
     pub initial_footsteps: [crate::gait::Footstep; 2],
+    /// The sole rectangle the scenario was planned with.
+    pub foot: crate::gait::FootRectangle,
     pub obstacles: Vec<crate::gait::ObstacleBox>,
     pub landings: Vec<Landing>,
     pub metrics: Metrics,
@@ -232,6 +234,7 @@ pub fn run_scenario(
         planned_footsteps,
         final_footsteps: gait.footsteps().to_vec(),
         initial_footsteps,
+        foot: spec.foot,
         obstacles: all_obstacles,
         landings,
         metrics,

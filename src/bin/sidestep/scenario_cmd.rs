@@ -152,6 +152,8 @@ fn run_one(
     args: &ScenarioArgs,
 ) -> Result<ScenarioRun, String> {
     let model = ControllerModel::from_config(loaded).map_err(|e| e.to_string())?;
+    // COMAN's scenarios, carried to this robot by the one scaling rule (gait::scaling).
+    let spec = &sidestep::scenario::scenario_for_robot(spec, &model)?;
     let run = run_scenario(
         spec,
         &model,

@@ -13,7 +13,7 @@ use super::style::{
 };
 use super::style::{outline_path, run_title, Mark, MOVED, OBSTACLE, TITLE_PX};
 use super::style::{LEGEND_PX, MARGIN_PX, RIGHT_MARGIN_PX, X_LABELS_PX, Y_LABELS_PX};
-use crate::gait::{FootRectangle, Footstep};
+use crate::gait::Footstep;
 use crate::scenario::ScenarioRun;
 
 /// Canvas width (px); the height follows the data's aspect.
@@ -48,7 +48,7 @@ impl<'a> TopView<'a> {
                 ),
             ]
         });
-        let rect = FootRectangle::PAPER;
+        let rect = run.foot;
         let mut pts: Vec<[f64; 2]> = paths
             .iter()
             .flatten()
@@ -177,7 +177,7 @@ impl Figure for TopView<'_> {
                 edge,
             )?;
         }
-        let rect = FootRectangle::PAPER;
+        let rect = run.foot;
         // Landed (solid) first, so the planned and moved outlines stay visible on top.
         let mut prints = footprints(run);
         prints.sort_by_key(|p| match p.2 {

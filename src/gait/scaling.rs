@@ -1,0 +1,177 @@
+//! The one rule that carries a scenario written for COMAN (`config/scenarios/`) to
+//! another biped: every length of the walk is scaled from the robot's legs, feet and
+//! stance relative to COMAN's. Setup code only; applied when a scenario is loaded for
+//! a robot other than COMAN (`scenario::scenario_for_robot`).
+//!
+//! - Forward lengths and heights (step lengths, swing clearance, obstacle x, depth and
+//!   height, the CoM above the pelvis) scale by the leg-length ratio `s = L / L_coman`
+//!   (L: first leg joint to sole, straight legs). The timing is kept: joint angles of a
+//!   geometrically scaled walk are COMAN's, so with the same timing its joint speeds
+//!   are COMAN's too (within every shipped robot's limits).
+//! - The stance is the robot's own: the initial spacing is the soles' lateral distance at
+//!   its stance, the pelvis height its stance pelvis height above the soles.
+//! - A footstep's `inward_m` scales by the spacing ratio `S / S_coman`: the landing keeps
+//!   its place between the robot's two foot lines, so a cross-legged step still crosses
+//!   in front of the support leg.
+//! - An obstacle's lateral edges map piecewise-linearly so that it covers the same part
+//!   of the foot's path: the centre line and the feet's inner edges are fixed points
+//!   (between them the gap ratio, beyond them the foot-width ratio).
+//! - The foot rectangle is the robot's own (from its foot volumes).
+
+use super::foot_geometry::FootRectangle;
+use super::scenario_spec::{ObstacleSpec, ScenarioSpec};
+
+/// What the rule reads of a robot (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyDimensions {
+    /// First leg joint to the sole with straight legs (vertical distance).
+    pub leg_length_m: f64,
+    /// Lateral distance between the two soles at the stance.
+    pub stance_spacing_m: f64,
+    /// Pelvis (base link) height above the soles at the stance.
+    pub stance_pelvis_height_m: f64,
+    /// The sole rectangle.
+    pub foot: FootRectangle,
+}
+
+impl BodyDimensions {
+    /// COMAN as `config/coman.toml` and the scenario files have it: 0.5168 m legs, soles
+    /// 0.1452 m apart, pelvis 0.477 m high at the (−25°, 50°, −25°) stance, the paper's foot.
+    pub const COMAN: BodyDimensions = BodyDimensions {
+        leg_length_m: 0.5168,
+        stance_spacing_m: 0.1452,
+        stance_pelvis_height_m: 0.477,
+        foot: FootRectangle::PAPER,
+    };
+
+    /// Whether `self` is COMAN's to within 0.1 mm (the scenarios are then used as written).
+    pub fn is_coman(&self) -> bool {
+        let c = Self::COMAN;
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-4;
+        near(self.leg_length_m, c.leg_length_m)
+            && near(self.stance_spacing_m, c.stance_spacing_m)
+            && near(self.stance_pelvis_height_m, c.stance_pelvis_height_m)
+            && near(self.foot.x_min_m, c.foot.x_min_m)
+            && near(self.foot.x_max_m, c.foot.x_max_m)
+            && near(self.foot.half_width_m, c.foot.half_width_m)
+            && near(self.foot.height_m, c.foot.height_m)
+    }
+}
+
+/// `spec` (written for `from`) carried to the robot `to`.
+pub fn scale_scenario(
+    spec: &ScenarioSpec,
+    from: &BodyDimensions,
+    to: &BodyDimensions,
+) -> ScenarioSpec {
+    let s = to.leg_length_m / from.leg_length_m;
+    let spacing = to.stance_spacing_m / from.stance_spacing_m;
+    let mut out = spec.clone();
+    out.feet.initial_spacing_m = to.stance_spacing_m;
+    out.feet.clearance_m *= s;
+    for step in &mut out.footsteps.steps {
+        step.length_m *= s;
+        step.inward_m *= spacing;
+    }
+    let b = &mut out.body;
+    let com_above_pelvis_m = b.com_height_m - b.pelvis_height_m;
+    b.pelvis_height_m = to.stance_pelvis_height_m;
+    b.com_height_m = to.stance_pelvis_height_m + com_above_pelvis_m * s;
+    b.pelvis_offset_from_com_m = b.pelvis_offset_from_com_m.map(|v| v * s);
+    for o in &mut out.obstacles {
+        scale_obstacle(o, s, from, to);
+    }
+    out.foot = to.foot;
+    out
+}
+
+fn scale_obstacle(o: &mut ObstacleSpec, s: f64, from: &BodyDimensions, to: &BodyDimensions) {
+    let half_y = 0.5 * o.size_m[1];
+    let lo = lateral_m(o.center_m[1] - half_y, from, to);
+    let hi = lateral_m(o.center_m[1] + half_y, from, to);
+    o.center_m = [o.center_m[0] * s, 0.5 * (lo + hi), o.center_m[2] * s];
+    o.size_m = [o.size_m[0] * s, hi - lo, o.size_m[2] * s];
+}
+
+/// A world y (m) mapped so that the centre line, the feet's inner edges and their
+/// centre lines land on the robot's.
+fn lateral_m(y: f64, from: &BodyDimensions, to: &BodyDimensions) -> f64 {
+    let inner = |d: &BodyDimensions| (0.5 * d.stance_spacing_m - d.foot.half_width_m).max(1e-6);
+    let (edge_from, edge_to) = (inner(from), inner(to));
+    let width = to.foot.half_width_m / from.foot.half_width_m;
+    let a = y.abs();
+    let mapped = if a <= edge_from {
+        a * edge_to / edge_from
+    } else {
+        edge_to + (a - edge_from) * width
+    };
+    mapped.copysign(y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::load_scenario_named;
+    use crate::gait::scenarios_dir;
+
+    const BIG: BodyDimensions = BodyDimensions {
+        leg_length_m: 2.0 * 0.5168,
+        stance_spacing_m: 0.2,
+        stance_pelvis_height_m: 1.0,
+        foot: FootRectangle {
+            x_min_m: -0.1,
+            x_max_m: 0.12,
+            half_width_m: 0.06,
+            height_m: 0.05,
+        },
+    };
+
+    #[test]
+    fn coman_to_coman_is_the_identity() {
+        for name in ["cross_legged", "obstacle_avoidance", "overstepping"] {
+            let spec = load_scenario_named(&scenarios_dir(), name).unwrap();
+            let c = BodyDimensions::COMAN;
+            assert!(c.is_coman());
+            let same = scale_scenario(&spec, &c, &c);
+            assert_eq!(same.footsteps, spec.footsteps);
+            assert_eq!(same.obstacles.len(), spec.obstacles.len());
+            for (a, b) in same.obstacles.iter().zip(&spec.obstacles) {
+                for k in 0..3 {
+                    assert!((a.center_m[k] - b.center_m[k]).abs() < 1e-12);
+                    assert!((a.size_m[k] - b.size_m[k]).abs() < 1e-12);
+                }
+            }
+            assert!((same.body.com_height_m - spec.body.com_height_m).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_robot_twice_as_tall_walks_twice_as_far_and_keeps_its_obstacle_on_the_foot() {
+        let spec = load_scenario_named(&scenarios_dir(), "obstacle_avoidance").unwrap();
+        let big = scale_scenario(&spec, &BodyDimensions::COMAN, &BIG);
+        assert!(!BIG.is_coman());
+        assert!((big.footsteps.steps[0].length_m - 0.32).abs() < 1e-12);
+        assert!((big.feet.clearance_m - 0.10).abs() < 1e-12);
+        assert_eq!(big.feet.initial_spacing_m, 0.2);
+        assert_eq!(big.body.pelvis_height_m, 1.0);
+        assert!((big.body.com_height_m - (1.0 + 2.0 * 0.04)).abs() < 1e-9);
+        assert_eq!(big.foot, BIG.foot);
+        // COMAN's box reaches 25 mm into the right foot (inner edge y = -0.0276, foot
+        // 90 mm wide); the big foot is 120 mm wide, so 25 * 120 / 90 mm.
+        let o = &big.obstacles[0];
+        let outer = o.center_m[1] - 0.5 * o.size_m[1];
+        let inner_edge = -(0.1 - 0.06);
+        assert!(((inner_edge - outer) - 0.025 * 0.12 / 0.09).abs() < 1e-9);
+        assert!((o.center_m[0] - 0.96).abs() < 1e-12);
+        assert!((o.size_m[2] - 0.36).abs() < 1e-12);
+    }
+
+    #[test]
+    fn inward_steps_keep_their_place_between_the_foot_lines() {
+        let spec = load_scenario_named(&scenarios_dir(), "cross_legged").unwrap();
+        let big = scale_scenario(&spec, &BodyDimensions::COMAN, &BIG);
+        let before = spec.footsteps.steps[0].inward_m / (0.5 * 0.1452);
+        let after = big.footsteps.steps[0].inward_m / (0.5 * 0.2);
+        assert!((before - after).abs() < 1e-12);
+    }
+}
