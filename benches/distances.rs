@@ -1,7 +1,7 @@
 //! Pair-distance benches: the 7 COMAN self-collision pairs at the walking stance, then
 //! 7 + 3k pairs with k obstacles (swing foot, calf and thigh against each), k = 0…16.
 //!
-//! Volumes are the literals of `config/coman.toml`. The legs are placed by a planar
+//! Volumes are the literals of `config/robots/coman.toml`. The legs are placed by a planar
 //! forward kinematics of the stance (HipSag, KneeSag, AnkSag) = (−25°, 50°, −25°) with the
 //! URDF offsets (hip 0.023 + 0.0496 m from the pelvis in y, thigh 0.1024 + 0.1234 m, shank
 //! 0.201 m); the left leg swings, the right supports, and obstacles are bars in the right

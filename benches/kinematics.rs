@@ -17,9 +17,9 @@ fn config_path(file: &str) -> PathBuf {
         .join(file)
 }
 
-/// The legs as `config/coman.toml` lists them.
+/// The legs as `config/robots/coman.toml` lists them.
 fn coman_legs() -> [LegSpec; 2] {
-    let text = std::fs::read_to_string(config_path("coman.toml")).expect("read coman.toml");
+    let text = std::fs::read_to_string(config_path("robots/coman.toml")).expect("read coman.toml");
     let value: toml::Value = toml::from_str(&text).expect("parse coman.toml");
     let legs = value["robot"]["legs"].as_array().expect("[[robot.legs]]");
     let spec = |leg: &toml::Value| LegSpec {

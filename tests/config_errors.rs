@@ -11,7 +11,9 @@ fn write_config(tag: &str, text: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/coman.urdf");
     std::fs::copy(urdf, dir.join("coman.urdf")).unwrap();
-    let path = dir.join("coman.toml");
+    // As shipped: the config in robots/, the URDF one level up.
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    let path = dir.join("robots/coman.toml");
     std::fs::write(&path, text).unwrap();
     path
 }
@@ -144,7 +146,7 @@ fn a_missing_key_and_a_wrong_type_name_their_key() {
 fn a_missing_urdf_is_named() {
     let path = write_config(
         "urdf",
-        &shipped().replace("urdf = \"coman.urdf\"", "urdf = \"nope.urdf\""),
+        &shipped().replace("urdf = \"../coman.urdf\"", "urdf = \"nope.urdf\""),
     );
     let err = load_controller_config(&path).unwrap_err();
     assert_eq!(err.problems[0].key, "robot.urdf", "{err}");

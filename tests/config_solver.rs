@@ -15,7 +15,9 @@ fn write_config(tag: &str, text: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/coman.urdf");
     std::fs::copy(urdf, dir.join("coman.urdf")).unwrap();
-    let path = dir.join("coman.toml");
+    // As shipped: the config in robots/, the URDF one level up.
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    let path = dir.join("robots/coman.toml");
     std::fs::write(&path, text).unwrap();
     path
 }

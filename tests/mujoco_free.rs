@@ -137,7 +137,7 @@ fn xy(v: &Value) -> [f64; 2] {
 fn the_fall_detector_reports_a_robot_pushed_over() {
     let env = python_env(Extras::Mujoco);
     let scratch = common::mujoco::out_dir("falltest");
-    let config = repo().join("config/coman.toml");
+    let config = repo().join("config/robots/coman.toml");
     let v = run_json(
         &env,
         &scratch,

@@ -156,7 +156,7 @@ fn without_avoidance_the_legs_collide_in_mujoco() {
 /// The lockstep configs differ from the product config only where they say.
 #[test]
 fn the_lockstep_configs_change_only_their_sections() {
-    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("config");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/robots");
     let read = |f: &str| -> toml::Table {
         toml::from_str(&std::fs::read_to_string(config.join(f)).unwrap()).unwrap()
     };

@@ -1,6 +1,6 @@
 //! The MuJoCo HAL's model, without IPC (`python -m sidestep_hal.physics.selftest`,
 //! from the package installed in the tests' venv with its `[mujoco]` extra): what
-//! was built from `config/coman.urdf` and `config/coman.toml`, the foot volume as
+//! was built from `config/coman.urdf` and `config/robots/coman.toml`, the foot volume as
 //! MuJoCo primitives is exactly the config's swept-sphere box, a robot standing in
 //! the harness loads its feet with its weight, the servos hold the stance without
 //! a steady error (also when each target is the measured angle, as the
@@ -28,7 +28,7 @@ fn the_mujoco_model_is_built_from_the_config_and_judges_contacts() {
     let scratch =
         std::env::temp_dir().join(format!("sidestep-mujoco-model-{}", std::process::id()));
     std::fs::create_dir_all(&scratch).unwrap();
-    let config = repo().join("config/coman.toml");
+    let config = repo().join("config/robots/coman.toml");
     let v = run_json(
         &env,
         &scratch,

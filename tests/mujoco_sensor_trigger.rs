@@ -1,5 +1,5 @@
 //! `sidestep control --trigger sensor` driven by the MuJoCo HAL on its own 5 ms
-//! clock (real time, the gait on its clock, `config/coman.toml`) for more than
+//! clock (real time, the gait on its clock, `config/robots/coman.toml`) for more than
 //! 1000 ticks: every target is finite and applied, MuJoCo's judge sees no leg
 //! contact, and the loop (event wait included) allocates nothing outside Clarabel.
 

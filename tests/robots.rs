@@ -1,5 +1,5 @@
 //! COMAN, TALOS and the Unitree G1, each from its URDF and one TOML
-//! (`config/coman.toml`, `config/robots/*.toml`, issue 13): Jacobians against finite
+//! (`config/robots/coman.toml`, `config/robots/*.toml`, issue 13): Jacobians against finite
 //! differences of the forward kinematics, soles at q = 0 against the URDF's joint
 //! origins composed here by hand, and the scaled scenarios.
 

@@ -13,7 +13,7 @@ use sidestep::control::FaultFlags;
 use sidestep::msg::TelemetryV2;
 use sidestep::telemetry::{parse_hgrm, MonitorSummary};
 
-const STALE_AFTER_NS: i64 = 20_000_000; // config/coman.toml service.stale_after_s
+const STALE_AFTER_NS: i64 = 20_000_000; // config/robots/coman.toml service.stale_after_s
 
 fn flags(t: &TelemetryV2) -> FaultFlags {
     FaultFlags(t.fault_flags)

@@ -1,6 +1,6 @@
 //! Configuration: typed, validated once at start-up, then frozen.
 //!
-//! `load_controller_config` reads `config/coman.toml`, resolves the URDF next to it,
+//! `load_controller_config` reads `config/robots/coman.toml`, resolves the URDF next to it,
 //! builds the kinematic model and reports **every** problem it finds (file, key,
 //! reason) before anything runs. The scenario files (`gait::load_scenario`) go
 //! through the same loader (`loader.rs`) and the same problem type. Nothing here
@@ -20,5 +20,5 @@ pub use validate::{load_controller_config, LoadedConfig, MAX_OBSTACLES_LIMIT, SE
 
 /// The controller config shipped with the crate.
 pub fn default_config_path() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/coman.toml")
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/robots/coman.toml")
 }

@@ -1,4 +1,4 @@
-//! Typed controller configuration (`config/coman.toml`): serde structs whose field
+//! Typed controller configuration (`config/robots/coman.toml`): serde structs whose field
 //! names carry units. Parsing only; the checks live in `validate.rs`. Unknown keys
 //! are refused by the loader (`loader.rs`), every one at once, so the structs do
 //! not `deny_unknown_fields` (serde would stop at the first).

@@ -4,10 +4,10 @@
 //! `sidestep demo --hal mujoco` and by the tests, so both run the same graph.
 //!
 //! - Lockstep: `gait --lockstep`, `control --trigger sensor` with
-//!   `config/coman_lockstep.toml` (the wall-clock fault rules widened, see that
+//!   `config/robots/coman_lockstep.toml` (the wall-clock fault rules widened, see that
 //!   file), the HAL with `--lockstep`: deterministic, faster than real time.
 //! - Real time: the gait on its own clock, the HAL on its own 5 ms schedule, the
-//!   controller on either trigger, with `config/coman.toml`.
+//!   controller on either trigger, with `config/robots/coman.toml`.
 //!
 //! The HAL starts first and says when it is ready; then the gait, then the
 //! controller (which waits for both before its first tick). The HAL ends the run
@@ -134,7 +134,7 @@ pub struct MujocoGraphReport {
 
 /// The controller config of a run: lockstep configs relax the wall-clock rules.
 pub fn control_config(lockstep: bool, avoidance: bool) -> Result<PathBuf, String> {
-    let config = repo_dir().join("config");
+    let config = repo_dir().join("config/robots");
     match (lockstep, avoidance) {
         (true, true) => Ok(config.join("coman_lockstep.toml")),
         (true, false) => Ok(config.join("coman_lockstep_no_avoidance.toml")),
@@ -158,7 +158,7 @@ fn start_hal(
         &o.prefix,
         "--config",
     ])
-    .arg(repo_dir().join("config/coman.toml"))
+    .arg(repo_dir().join("config/robots/coman.toml"))
     .args(["--scenario", &o.scenario, "--out"])
     // Absolute: the HAL runs in `o.out`, where a relative path would nest.
     .arg(std::path::absolute(&o.out).unwrap_or_else(|_| o.out.clone()))

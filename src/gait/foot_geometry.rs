@@ -33,7 +33,7 @@ impl Default for FootRectangle {
 
 impl FootRectangle {
     /// The paper's foot: 0.14 × 0.09 m, x from −0.06 to 0.08 m, 0.04 m thick
-    /// (`config/coman.toml` foot volumes).
+    /// (`config/robots/coman.toml` foot volumes).
     pub const PAPER: FootRectangle = FootRectangle {
         x_min_m: -0.06,
         x_max_m: 0.08,

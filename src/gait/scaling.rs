@@ -35,7 +35,7 @@ pub struct BodyDimensions {
 }
 
 impl BodyDimensions {
-    /// COMAN as `config/coman.toml` and the scenario files have it: 0.5168 m legs, soles
+    /// COMAN as `config/robots/coman.toml` and the scenario files have it: 0.5168 m legs, soles
     /// 0.1452 m apart, pelvis 0.477 m high at the (−25°, 50°, −25°) stance, the paper's foot.
     pub const COMAN: BodyDimensions = BodyDimensions {
         leg_length_m: 0.5168,

@@ -7,7 +7,7 @@
 //!
 //! Everything is expressed in the pelvis (base link) frame: x forward, y left, z up.
 //! Joint vector order: the left leg's six joints, then the right leg's, each proximal →
-//! distal (`config/coman.toml`).
+//! distal (`config/robots/coman.toml`).
 //!
 //! This stage must never allocate or panic after construction: hot functions take
 //! fixed-size nalgebra types or workspace buffers sized in `new()`, and an out-of-range

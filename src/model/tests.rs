@@ -1,5 +1,5 @@
 //! Tests of the model against the real COMAN URDF (`config/coman.urdf`) and the leg list
-//! of `config/coman.toml`: geometry by hand, Jacobians against central finite
+//! of `config/robots/coman.toml`: geometry by hand, Jacobians against central finite
 //! differences, and every setup error.
 //! Test code only: the module is declared `#[cfg(test)]` in its parent.
 
@@ -19,9 +19,9 @@ fn config_path(file: &str) -> PathBuf {
         .join(file)
 }
 
-/// The two legs as `config/coman.toml` lists them.
+/// The two legs as `config/robots/coman.toml` lists them.
 pub(super) fn coman_legs() -> [LegSpec; 2] {
-    let text = std::fs::read_to_string(config_path("coman.toml")).unwrap();
+    let text = std::fs::read_to_string(config_path("robots/coman.toml")).unwrap();
     let value: toml::Value = toml::from_str(&text).unwrap();
     let legs = value["robot"]["legs"].as_array().unwrap();
     let spec = |leg: &toml::Value| LegSpec {

@@ -5,7 +5,7 @@
 use super::{MsgField, RejectReason, MAX_JOINTS};
 
 /// Per-joint accepted position interval and speed bound, in the joint order of
-/// `config/coman.toml` (left leg, then right leg).
+/// `config/robots/coman.toml` (left leg, then right leg).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointRanges {
     count: usize,

@@ -15,7 +15,7 @@
 //!
 //! Frames: "pelvis" is the Waist link (x forward, y left, z up); "world" is the gait
 //! world frame; "sole" is the `l_sole` / `r_sole` frame. Quaternions are `[w, x, y, z]`.
-//! Joint arrays follow `config/coman.toml`: the left leg's six joints, then the
+//! Joint arrays follow `config/robots/coman.toml`: the left leg's six joints, then the
 //! right leg's. Per-foot arrays are indexed `[left, right]`.
 //!
 //! Validation (`validate`) is hot-path code: allocation-free and panic-free on any bit pattern; a bad sample

@@ -53,7 +53,7 @@ struct Telemetry {
 #[derive(Serialize, JsonSchema)]
 struct Targets {
     tick: u64,
-    /// Joint targets q* (rad), joint order of `config/coman.toml`.
+    /// Joint targets q* (rad), joint order of `config/robots/coman.toml`.
     q_target_rad: [f64; 12],
     fault_flags: u32,
     solve_path_name: String,

@@ -43,7 +43,7 @@ pub const DEFAULT_PREFAULT_STACK_BYTES: usize = 256 * 1024;
 const STACK_MARGIN_BYTES: usize = 64 * 1024;
 
 impl RtConfig {
-    /// From the `[service]` keys of `config/coman.toml`: `cpu_core` < 0 means
+    /// From the `[service]` keys of `config/robots/coman.toml`: `cpu_core` < 0 means
     /// "do not pin", `fifo_priority` ≤ 0 means "do not ask for SCHED_FIFO".
     pub fn from_service_keys(cpu_core: i64, fifo_priority: i32, lock_memory: bool) -> Self {
         Self {

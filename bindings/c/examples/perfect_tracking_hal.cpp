@@ -5,7 +5,7 @@
 // (a perfect-tracking plant: q <- q_target, qdot = the step over the period),
 // publishes a sensor snapshot and notifies <prefix>/sensors_ready, and reads
 // the controller's telemetry (the smallest pair distance). It starts at the
-// configured stance (config/coman.toml joints.stance_rad).
+// configured stance (config/robots/coman.toml joints.stance_rad).
 //
 // With the controller on its own clock (`--trigger clock`, the default), two
 // free-running 5 ms schedules alias: when their phases are close, scheduling
@@ -50,7 +50,7 @@
 namespace {
 
 constexpr uint32_t kJointCount = 12;               // COMAN's legs: 6 per leg, left first
-constexpr uint64_t kPeriodNs = 5'000'000;          // config/coman.toml robot.period_s
+constexpr uint64_t kPeriodNs = 5'000'000;          // config/robots/coman.toml robot.period_s
 constexpr double kPeriodS = kPeriodNs * 1e-9;
 constexpr uint64_t kProgressEvery = 200;           // snapshots between progress lines
 constexpr uint64_t kAnswerTimeoutNs = 1'000'000'000;  // --synchronous: longest wait

@@ -32,7 +32,7 @@ from sidestep_hal import channels, monotonic_ns, msgs
 # COMAN's leg joints: 6 per leg, left leg first.
 JOINT_COUNT = 12
 
-# Nominal stance (config/coman.toml stance_rad), per leg: HipSag, HipLat,
+# Nominal stance (config/robots/coman.toml stance_rad), per leg: HipSag, HipLat,
 # HipYaw, KneeSag, AnkLat, AnkSag (rad); both legs alike.
 STANCE_LEG_RAD = (-0.4363323, 0.0, 0.0, 0.8726646, 0.0, -0.4363323)
 STANCE_RAD = STANCE_LEG_RAD * 2

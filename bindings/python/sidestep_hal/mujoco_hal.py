@@ -1,5 +1,5 @@
 """The MuJoCo HAL: COMAN simulated in MuJoCo, speaking the wire a robot's HAL
-speaks (``python -m sidestep_hal.mujoco_hal --prefix P --config config/coman.toml
+speaks (``python -m sidestep_hal.mujoco_hal --prefix P --config config/robots/coman.toml
 --scenario X [--lockstep] [--harness]``).
 
 Each 5 ms tick it publishes a ``SensorSnapshotV2`` (encoders, IMU, F/T at the
@@ -92,7 +92,7 @@ class MujocoHal:
         self.args = args
         robot = config_mod.load_robot(args.config)
         scenario = config_mod.load_scenario(config_mod.resolve_scenario(args.scenario, args.config))
-        mesh_dir = args.mesh_dir or os.path.join(os.path.dirname(robot.path), "meshes", "coman_simple")
+        mesh_dir = args.mesh_dir or os.path.join(os.path.dirname(robot.urdf_path), "meshes", "coman_simple")
         self.robot, self.scenario = robot, scenario
         self.cm = ComanModel(robot, scenario, mesh_dir, args.servo_kp, args.servo_kd,
                              args.servo_ki)
@@ -415,10 +415,10 @@ def parse(argv):
     p = argparse.ArgumentParser(prog="python -m sidestep_hal.mujoco_hal",
                                 description=__doc__.split("\n\n")[0])
     p.add_argument("--prefix", required=True, help="iceoryx2 service-name prefix")
-    p.add_argument("--config", required=True, help="robot config (config/coman.toml)")
+    p.add_argument("--config", required=True, help="robot config (config/robots/coman.toml)")
     p.add_argument("--scenario", required=True, help="scenario name or file (for its obstacles)")
     p.add_argument("--mesh-dir", default=None,
-                   help="leg collision meshes (default: meshes/coman_simple beside the config)")
+                   help="leg collision meshes (default: meshes/coman_simple beside the URDF)")
     p.add_argument("--lockstep", action="store_true", help="wait for each target and gait step")
     p.add_argument("--harness", action="store_true",
                    help="hang the pelvis in a spring-damper following the planned pelvis pose")

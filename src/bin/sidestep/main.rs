@@ -48,7 +48,7 @@ enum Command {
         /// iceoryx2 service-name prefix (default: unique per run).
         #[arg(long)]
         prefix: Option<String>,
-        /// Controller config (default: config/coman.toml).
+        /// Controller config (default: config/robots/coman.toml).
         #[arg(long)]
         config: Option<PathBuf>,
         /// Passed to `control --core` (-1: unpinned; default service.cpu_core).
@@ -113,7 +113,7 @@ enum Command {
     Scenario(scenario_cmd::ScenarioArgs),
     /// Validate a controller config and print the model summary, or every problem found.
     CheckConfig {
-        /// Config file (default: the shipped config/coman.toml).
+        /// Config file (default: the shipped config/robots/coman.toml).
         file: Option<PathBuf>,
     },
     /// Forward kinematics at one joint vector: both sole poses, their 6×12 Jacobians and

@@ -193,7 +193,7 @@ fn run_one(
 fn run_mujoco(args: ScenarioArgs) -> Result<(), String> {
     use sidestep::demo::mujoco_batch::{run_mujoco_batch, MujocoBatchOptions};
     if args.lag_ms.is_some() || args.mcap.is_some() || args.config.is_some() {
-        return Err("--lag-ms, --mcap and --config are options of the kinematic plant (the MuJoCo runs use config/coman_lockstep.toml)".into());
+        return Err("--lag-ms, --mcap and --config are options of the kinematic plant (the MuJoCo runs use config/robots/coman_lockstep.toml)".into());
     }
     if args.no_stabiliser && !args.free {
         return Err(

@@ -196,7 +196,7 @@ pub struct GaitArgs {
     #[arg(long)]
     log: Option<PathBuf>,
     /// Controller config whose joint ranges the sensor snapshots are checked
-    /// against (default config/coman.toml).
+    /// against (default config/robots/coman.toml).
     #[arg(long)]
     config: Option<PathBuf>,
 }
@@ -542,7 +542,7 @@ pub fn demo_mujoco(a: MujocoDemoArgs) -> Result<(), CmdError> {
     use sidestep::demo::{run_mujoco_demo, MujocoDemoOptions};
     use sidestep::service::pacing::Trigger;
     if a.config.is_some() {
-        return Err(CmdError::Usage("--config: the MuJoCo demo uses config/coman.toml (config/coman_lockstep.toml in lockstep)"));
+        return Err(CmdError::Usage("--config: the MuJoCo demo uses config/robots/coman.toml (config/robots/coman_lockstep.toml in lockstep)"));
     }
     if a.no_avoidance && !a.lockstep {
         return Err(CmdError::Usage("--no-avoidance needs --lockstep"));

@@ -58,7 +58,7 @@ pub struct SolverSettings {
 }
 
 impl Default for SolverSettings {
-    /// The values of `config/coman.toml` `[solver]`, warm start on.
+    /// The values of `config/robots/coman.toml` `[solver]`, warm start on.
     fn default() -> Self {
         Self {
             backend: SolverBackend::ActiveSet,

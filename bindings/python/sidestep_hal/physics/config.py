@@ -1,5 +1,5 @@
 """The repository's config files as the MuJoCo HAL needs them: the robot config
-(``config/coman.toml``: URDF path, leg joints, stance, the collision volumes) and a
+(``config/robots/coman.toml``: URDF path, leg joints, stance, the collision volumes) and a
 scenario (``config/scenarios/*.toml``: period, obstacles).
 
 Only what the HAL uses is read; the Rust loader stays the validator of record

@@ -1,6 +1,6 @@
 """Checks of the fall detector and of the walking metrics' geometry without
 any IPC, printed as JSON for ``tests/mujoco_free.rs`` (``python -m
-sidestep_hal.physics.falltest --config config/coman.toml --out DIR``):
+sidestep_hal.physics.falltest --config config/robots/coman.toml --out DIR``):
 
 - the robot standing free (no harness) at the stance for 1 s, servos holding
   it: the detector stays quiet (it must not end a good run);
@@ -118,7 +118,7 @@ def main(argv=None):
     args = p.parse_args(argv)
     robot = config_mod.load_robot(args.config)
     scenario = config_mod.load_scenario(config_mod.resolve_scenario(args.scenario, args.config))
-    mesh_dir = os.path.join(os.path.dirname(robot.path), "meshes", "coman_simple")
+    mesh_dir = os.path.join(os.path.dirname(robot.urdf_path), "meshes", "coman_simple")
     cm = ComanModel(robot, scenario, mesh_dir)
     standing, standing_lowest = run(cm, 1.0, 0.0)
     pushed, pushed_lowest = run(cm, 3.0, PUSH_N)

@@ -1,4 +1,4 @@
-"""COMAN in MuJoCo, built from ``config/coman.urdf`` and ``config/coman.toml``.
+"""COMAN in MuJoCo, built from ``config/coman.urdf`` and ``config/robots/coman.toml``.
 
 Two compiled models share one body tree:
 

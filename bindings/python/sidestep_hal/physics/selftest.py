@@ -1,6 +1,6 @@
 """Checks of the MuJoCo model without any IPC, printed as JSON for
 ``tests/mujoco_model.rs`` (``python -m sidestep_hal.physics.selftest --config
-config/coman.toml``):
+config/robots/coman.toml``):
 
 - what was built (mass, joints, geoms, which meshes loaded);
 - the foot's swept-sphere box as MuJoCo primitives is the same solid: random
@@ -140,7 +140,7 @@ def main(argv=None):
     robot = config_mod.load_robot(args.config)
     scenario = config_mod.load_scenario(config_mod.resolve_scenario(args.scenario, args.config))
     import os
-    mesh_dir = args.mesh_dir or os.path.join(os.path.dirname(robot.path), "meshes", "coman_simple")
+    mesh_dir = args.mesh_dir or os.path.join(os.path.dirname(robot.urdf_path), "meshes", "coman_simple")
     cm = ComanModel(robot, scenario, mesh_dir)
     feet = [s for s in robot.segments if s.kind == "round_box"]
     out = {
