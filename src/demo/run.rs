@@ -68,6 +68,8 @@ pub fn run_demo(
     control_args.extend(options.control_args.iter().cloned());
     let mut gait_args = vec!["gait".to_string()];
     gait_args.extend(prefix);
+    // The gait scales the scenario to the configured robot.
+    gait_args.extend(config.clone());
     // The gait keeps publishing its final reference for 1 s after the plan ends, so
     // the controller (started last) runs through the end of the plan.
     gait_args.extend([

@@ -195,8 +195,8 @@ pub struct GaitArgs {
     /// support, CoM offset, measured tilt).
     #[arg(long)]
     log: Option<PathBuf>,
-    /// Controller config whose joint ranges the sensor snapshots are checked
-    /// against (default config/robots/coman.toml).
+    /// Controller config of the robot: the scenario is scaled to it and the sensor
+    /// snapshots' joint ranges are checked against it (default config/robots/coman.toml).
     #[arg(long)]
     config: Option<PathBuf>,
 }
@@ -217,6 +217,8 @@ pub fn gait(a: GaitArgs) -> Result<(), CmdError> {
     }
     let loaded = load(a.config)?;
     let model = ControllerModel::from_config(&loaded).map_err(ServiceError::from)?;
+    // COMAN's scenarios carried to the configured robot (gait::scaling).
+    let spec = sidestep::scenario::scenario_for_robot(&spec, &model).map_err(CmdError::step)?;
     let sensing = GaitSensing {
         ranges: accepted_joint_ranges(&model).map_err(ServiceError::from)?,
         stale_after_ns: model.supervision.sensor_stale_after_ns,
