@@ -1,7 +1,9 @@
 //! Criterion benches of the tick, per stage and whole, on the real cross-legged
 //! inputs: kinematics, assembly (validation + kinematics + distances + objective),
 //! the solve, and the whole tick on each solver path (see `PATHS`); scaling with
-//! 0..16 obstacles. Inputs are generated outside the timed closures.
+//! 0..16 obstacles; and the whole tick per robot (COMAN, TALOS, G1: each robot's
+//! config and its scaled cross-legged walk, no obstacles). Inputs are generated
+//! outside the timed closures.
 
 mod common;
 
@@ -100,5 +102,40 @@ fn whole_tick(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, stages, whole_tick);
+/// The whole tick on each shipped robot, default backend, on the inputs of that
+/// robot's cross-legged walk (the scenario scaled to it), no obstacles.
+fn per_robot(c: &mut Criterion) {
+    use sidestep::config::load_controller_config;
+    use sidestep::control::{ControllerModel, ObstacleSet};
+    use sidestep::gait::{load_scenario_named, scenarios_dir};
+    use sidestep::scenario::{run_scenario, scenario_for_robot, RunOptions};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/robots");
+    let obstacles = ObstacleSet::default();
+    let mut group = c.benchmark_group("robot");
+    for robot in ["coman", "talos", "g1"] {
+        let loaded = load_controller_config(&dir.join(format!("{robot}.toml"))).expect("config");
+        let model = ControllerModel::from_config(&loaded).expect("model");
+        let spec = load_scenario_named(&scenarios_dir(), "cross_legged").expect("scenario");
+        let spec = scenario_for_robot(&spec, &model).expect("scaled");
+        let options = RunOptions {
+            record_inputs: true,
+            ..Default::default()
+        };
+        let inputs = run_scenario(&spec, &model, options).expect("run").inputs;
+        let mut ws = TickWorkspace::new(&model).expect("workspace");
+        let mut out = TickOutput::new(model.n_rows());
+        let mut k = 0usize;
+        group.bench_function(BenchmarkId::new("tick", robot), |b| {
+            b.iter(|| {
+                let r = &inputs[k % inputs.len()];
+                k += 1;
+                let i = r.tick_inputs(&obstacles);
+                tick(&model, &mut ws, &i, &mut out);
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, stages, whole_tick, per_robot);
 criterion_main!(benches);
