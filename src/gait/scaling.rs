@@ -3,7 +3,7 @@
 //! stance relative to COMAN's. Setup code only; applied when a scenario is loaded for
 //! a robot other than COMAN (`scenario::scenario_for_robot`).
 //!
-//! - Forward lengths and heights (step lengths, swing clearance, obstacle x, depth and
+//! - Forward lengths and heights (step lengths, swing clearance, obstacle depth and
 //!   height, the CoM above the pelvis) scale by the leg-length ratio `s = L / L_coman`
 //!   (L: first leg joint to sole, straight legs). The timing is kept: joint angles of a
 //!   geometrically scaled walk are COMAN's, so with the same timing its joint speeds
@@ -16,6 +16,9 @@
 //! - An obstacle's lateral edges map piecewise-linearly so that it covers the same part
 //!   of the foot's path: the centre line and the feet's inner edges are fixed points
 //!   (between them the gap ratio, beyond them the foot-width ratio).
+//! - An obstacle's x scales by `s` about the foot centre (the ankles scale by `s`, the
+//!   rectangle centre sits `c` ahead of them): a bar between a toe and the next heel
+//!   keeps its place between them even where the foot is longer than `s` says (G1's).
 //! - The foot rectangle is the robot's own (from its foot volumes).
 
 use super::foot_geometry::FootRectangle;
@@ -89,7 +92,9 @@ fn scale_obstacle(o: &mut ObstacleSpec, s: f64, from: &BodyDimensions, to: &Body
     let half_y = 0.5 * o.size_m[1];
     let lo = lateral_m(o.center_m[1] - half_y, from, to);
     let hi = lateral_m(o.center_m[1] + half_y, from, to);
-    o.center_m = [o.center_m[0] * s, 0.5 * (lo + hi), o.center_m[2] * s];
+    let centre = |d: &BodyDimensions| 0.5 * (d.foot.x_min_m + d.foot.x_max_m);
+    let x = centre(to) + s * (o.center_m[0] - centre(from));
+    o.center_m = [x, 0.5 * (lo + hi), o.center_m[2] * s];
     o.size_m = [o.size_m[0] * s, hi - lo, o.size_m[2] * s];
 }
 
@@ -162,7 +167,9 @@ mod tests {
         let outer = o.center_m[1] - 0.5 * o.size_m[1];
         let inner_edge = -(0.1 - 0.06);
         assert!(((inner_edge - outer) - 0.025 * 0.12 / 0.09).abs() < 1e-9);
-        assert!((o.center_m[0] - 0.96).abs() < 1e-12);
+        // x 0.48 m scaled by 2 about the foot centre (COMAN's 0.01 m, the big foot's
+        // 0.01 m ahead of the ankle).
+        assert!((o.center_m[0] - (0.01 + 2.0 * (0.48 - 0.01))).abs() < 1e-12);
         assert!((o.size_m[2] - 0.36).abs() < 1e-12);
     }
 
