@@ -83,23 +83,32 @@ fn whole_tick(c: &mut Criterion) {
             let mut ws = TickWorkspace::new(&model).expect("workspace");
             ws.solver_mut().set_backend(backend);
             ws.solver_mut().set_warm_start_enabled(warm);
-            let mut out = TickOutput::new(model.n_rows());
-            let mut k = 0usize;
-            group.bench_with_input(
-                BenchmarkId::new(name, format!("{n}_obstacles")),
-                &n,
-                |b, _| {
-                    b.iter(|| {
-                        let r = &inputs[k % inputs.len()];
-                        k += 1;
-                        let i = r.tick_inputs(&obstacles);
-                        tick(&model, &mut ws, &i, &mut out);
-                    })
-                },
-            );
+            let id = BenchmarkId::new(name, format!("{n}_obstacles"));
+            bench_ticks(&mut group, id, &model, &mut ws, &inputs, &obstacles);
         }
     }
     group.finish();
+}
+
+/// Times whole ticks over `inputs`, in turn.
+fn bench_ticks(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    id: BenchmarkId,
+    model: &sidestep::control::ControllerModel,
+    ws: &mut TickWorkspace,
+    inputs: &[sidestep::scenario::RecordedInputs],
+    obstacles: &sidestep::control::ObstacleSet,
+) {
+    let mut out = TickOutput::new(model.n_rows());
+    let mut k = 0usize;
+    group.bench_function(id, |b| {
+        b.iter(|| {
+            let r = &inputs[k % inputs.len()];
+            k += 1;
+            let i = r.tick_inputs(obstacles);
+            tick(model, ws, &i, &mut out);
+        })
+    });
 }
 
 /// The whole tick on each shipped robot, default backend, on the inputs of that
@@ -123,16 +132,8 @@ fn per_robot(c: &mut Criterion) {
         };
         let inputs = run_scenario(&spec, &model, options).expect("run").inputs;
         let mut ws = TickWorkspace::new(&model).expect("workspace");
-        let mut out = TickOutput::new(model.n_rows());
-        let mut k = 0usize;
-        group.bench_function(BenchmarkId::new("tick", robot), |b| {
-            b.iter(|| {
-                let r = &inputs[k % inputs.len()];
-                k += 1;
-                let i = r.tick_inputs(&obstacles);
-                tick(&model, &mut ws, &i, &mut out);
-            })
-        });
+        let id = BenchmarkId::new("tick", robot);
+        bench_ticks(&mut group, id, &model, &mut ws, &inputs, &obstacles);
     }
     group.finish();
 }
