@@ -231,3 +231,38 @@ fn gait_refuses_a_bad_stabiliser_switch_and_an_unwritable_log_at_start() {
     assert_ne!(code, 0, "{err}");
     assert!(err.contains("does not exist"), "{err}");
 }
+
+/// TALOS and G1 from their TOMLs: check-config prints each leg's chain (URDF axes) and
+/// sole (a URDF link, or G1's ankle-roll link plus its offset); kinematics reads them.
+#[test]
+fn check_config_prints_each_legs_chain_and_sole_for_every_robot() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let talos = format!("{root}/config/robots/talos.toml");
+    let (code, out, err) = run(&["check-config", &talos]);
+    assert_eq!(code, 0, "{err}");
+    for line in [
+        "left leg chain: base_link",
+        "-> leg_left_1_joint (axis +0.000 +0.000 +1.000)",
+        "-> leg_right_6_joint (axis +1.000 +0.000 +0.000)",
+        "-> sole: URDF link left_sole_link",
+        "sole at the stance: [-0.0088 -0.0850 -1.0193] m in base_link",
+    ] {
+        assert!(out.contains(line), "missing {line}:\n{out}");
+    }
+    let g1 = format!("{root}/config/robots/g1.toml");
+    let (code, out, err) = run(&["check-config", &g1]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains(
+            "-> sole: URDF link right_ankle_roll_link + offset xyz [0.0000 0.0000 -0.0350] m"
+        ),
+        "{out}"
+    );
+    let zeros = "0,0,0,0,0,0,0,0,0,0,0,0";
+    let (code, out, err) = run(&["kinematics", "--config", &g1, "--q", zeros, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(doc["frame"], "pelvis");
+    let z = doc["soles"][0]["position_m"][2].as_f64().unwrap();
+    assert!((z + 0.79186).abs() < 1e-4, "{z}");
+}
