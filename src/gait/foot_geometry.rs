@@ -12,7 +12,7 @@ use super::scenario_spec::ObstacleSpec;
 use crate::collision::point_segment_distance_m;
 
 /// The sole rectangle about the ankle axis, in the sole frame (m).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
 pub struct FootRectangle {
     /// Rear edge (m, sole x).
     pub x_min_m: f64,
@@ -24,9 +24,16 @@ pub struct FootRectangle {
     pub height_m: f64,
 }
 
+impl Default for FootRectangle {
+    /// COMAN's foot, [`FootRectangle::PAPER`].
+    fn default() -> Self {
+        Self::PAPER
+    }
+}
+
 impl FootRectangle {
     /// The paper's foot: 0.14 × 0.09 m, x from −0.06 to 0.08 m, 0.04 m thick
-    /// (`config/coman.toml` foot volumes).
+    /// (`config/robots/coman.toml` foot volumes).
     pub const PAPER: FootRectangle = FootRectangle {
         x_min_m: -0.06,
         x_max_m: 0.08,

@@ -152,6 +152,8 @@ fn run_one(
     args: &ScenarioArgs,
 ) -> Result<ScenarioRun, String> {
     let model = ControllerModel::from_config(loaded).map_err(|e| e.to_string())?;
+    // COMAN's scenarios, carried to this robot by the one scaling rule (gait::scaling).
+    let spec = &sidestep::scenario::scenario_for_robot(spec, &model)?;
     let run = run_scenario(
         spec,
         &model,
@@ -191,7 +193,7 @@ fn run_one(
 fn run_mujoco(args: ScenarioArgs) -> Result<(), String> {
     use sidestep::demo::mujoco_batch::{run_mujoco_batch, MujocoBatchOptions};
     if args.lag_ms.is_some() || args.mcap.is_some() || args.config.is_some() {
-        return Err("--lag-ms, --mcap and --config are options of the kinematic plant (the MuJoCo runs use config/coman_lockstep.toml)".into());
+        return Err("--lag-ms, --mcap and --config are options of the kinematic plant (the MuJoCo runs use config/robots/coman_lockstep.toml)".into());
     }
     if args.no_stabiliser && !args.free {
         return Err(
