@@ -9,7 +9,8 @@
 
 use nalgebra::{Isometry3, Vector2, Vector3};
 
-use super::foot_geometry::{landing_near_obstacle, FootRectangle, ObstacleBox};
+use super::foot_geometry::{landing_near_obstacle, ObstacleBox};
+use super::foot_rectangle::FootRectangle;
 use super::footstep_plan::{Footstep, FootstepPlan, LandingShiftError, Phase, PlannedStep};
 use super::frames::{pelvis_state, world_T_sole, write_frames_to};
 use super::preview::{PreviewController, PreviewError, PreviewGains};

@@ -21,6 +21,7 @@
 )]
 
 pub mod foot_geometry;
+pub mod foot_rectangle;
 pub mod footstep_plan;
 pub mod frames;
 pub mod generator;
@@ -40,7 +41,8 @@ pub mod zmp_reference;
 #[cfg(test)]
 mod tests;
 
-pub use foot_geometry::{landing_near_obstacle, FootRectangle, ObstacleBox};
+pub use foot_geometry::{landing_near_obstacle, ObstacleBox};
+pub use foot_rectangle::FootRectangle;
 pub use footstep_plan::{Footstep, FootstepPlan, LandingShiftError, Phase, PlannedStep};
 pub use generator::{GaitError, GaitGenerator};
 pub use preview::{PreviewController, PreviewError, PreviewGains};

@@ -21,7 +21,7 @@
 //!   keeps its place between them even where the foot is longer than `s` says (G1's).
 //! - The foot rectangle is the robot's own (from its foot volumes).
 
-use super::foot_geometry::FootRectangle;
+use super::foot_rectangle::FootRectangle;
 use super::scenario_spec::{ObstacleSpec, ScenarioSpec};
 
 /// What the rule reads of a robot (m).

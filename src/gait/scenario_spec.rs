@@ -94,7 +94,7 @@ pub struct ScenarioSpec {
     /// 0.14 × 0.09 m); a scenario scaled to another robot carries that robot's
     /// (`gait::scaling`).
     #[serde(default)]
-    pub foot: super::foot_geometry::FootRectangle,
+    pub foot: super::foot_rectangle::FootRectangle,
     /// Active compliance stabiliser (paper Sec III, its ref [19]). Optional table,
     /// every key optional: the defaults of [`StabiliserSpec`].
     #[serde(default)]

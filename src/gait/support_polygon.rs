@@ -4,7 +4,7 @@
 
 use nalgebra::Vector2;
 
-use super::foot_geometry::FootRectangle;
+use super::foot_rectangle::FootRectangle;
 use super::footstep_plan::Footstep;
 use super::sample::{GaitSample, Support};
 

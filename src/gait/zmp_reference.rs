@@ -4,7 +4,7 @@
 
 use nalgebra::Vector2;
 
-use super::foot_geometry::FootRectangle;
+use super::foot_rectangle::FootRectangle;
 use super::footstep_plan::{FootstepPlan, Phase};
 use super::swing::smoothstep3;
 
