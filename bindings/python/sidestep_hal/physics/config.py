@@ -118,14 +118,18 @@ def load_robot(path):
 
 def resolve_scenario(name_or_path, robot_config_path):
     """A scenario file: a path, or a name in ``scenarios/`` beside the robot config
-    (as ``sidestep gait --scenario``)."""
+    or beside its directory (the repository's ``config/robots/coman.toml`` and
+    ``config/scenarios/``, as ``sidestep gait --scenario`` finds them)."""
     if os.path.isfile(name_or_path):
         return os.path.abspath(name_or_path)
     base = os.path.dirname(os.path.abspath(robot_config_path))
-    candidate = os.path.join(base, "scenarios", f"{name_or_path}.toml")
-    if os.path.isfile(candidate):
-        return candidate
-    raise FileNotFoundError(f"no scenario {name_or_path!r} (not a file, not {candidate})")
+    candidates = [os.path.join(d, "scenarios", f"{name_or_path}.toml")
+                  for d in (base, os.path.dirname(base))]
+    for candidate in candidates:
+        if os.path.isfile(candidate):
+            return candidate
+    raise FileNotFoundError(
+        f"no scenario {name_or_path!r} (not a file, not {' nor '.join(candidates)})")
 
 
 def load_scenario(path):
