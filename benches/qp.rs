@@ -15,11 +15,14 @@ use sidestep::qp::{QpProblem, QpSolver, SolverBackend, SolverSettings, VarVector
 /// Problems per pre-generated sequence (cycled through).
 const SEQUENCE_LEN: usize = 2000;
 
+/// Variables of the benched QPs: COMAN's 6 + 6 joint velocities.
+const N_VARS: usize = 12;
+
 fn sequence(n_rows: usize) -> Vec<QpProblem> {
-    let mut generator = RandomQpSequence::new(0xbe_0000 + n_rows as u64, n_rows);
+    let mut generator = RandomQpSequence::new(0xbe_0000 + n_rows as u64, N_VARS, n_rows);
     (0..SEQUENCE_LEN)
         .map(|_| {
-            let mut problem = QpProblem::new(n_rows);
+            let mut problem = QpProblem::new(N_VARS, n_rows);
             generator.fill(&mut problem);
             generator.step();
             problem
@@ -42,7 +45,7 @@ fn solve(c: &mut Criterion) {
                 warm_start_enabled: warm,
                 ..SolverSettings::default()
             };
-            let mut solver = QpSolver::new(n_rows, &settings).expect("solver setup");
+            let mut solver = QpSolver::new(N_VARS, n_rows, &settings).expect("solver setup");
             let mut x = VarVector::zeros();
             let mut k = 0;
             group.bench_with_input(BenchmarkId::new(name, n_rows), &problems, |b, problems| {

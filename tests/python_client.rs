@@ -20,7 +20,6 @@ use serde_json::Value;
 use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::{ControllerModel, FaultFlags};
 use sidestep::ipc::{self, ChannelSpec};
-use sidestep::model::N_JOINTS;
 use sidestep::msg::{
     GaitReferenceV1, JointTargetsV1, LandingUpdateV1, ObstaclesV1, SensorSnapshotV2, TelemetryV2,
     WireMessage,
@@ -338,15 +337,16 @@ fn a_python_hal_drives_the_controller_over_shared_memory() {
     assert!(u64_of(c, "hold_ticks") < ticks, "{c}");
     // It started at the configured stance, and the robot moved as commanded.
     let stance = model.stance_rad;
+    let n_joints = model.robot.n_joints();
     let (start, last) = (f64s(h, "stance_rad"), f64s(h, "last_q_rad"));
-    assert_eq!((start.len(), last.len()), (N_JOINTS, N_JOINTS), "{h}");
+    assert_eq!((start.len(), last.len()), (n_joints, n_joints), "{h}");
     let (lower, upper) = (
         model.robot.lower_limits_rad(),
         model.robot.upper_limits_rad(),
     );
     let margin_rad = model.joint_range_margin_rad;
     let mut change_rad = 0.0_f64;
-    for i in 0..N_JOINTS {
+    for i in 0..n_joints {
         assert!(
             (start[i] - stance[i]).abs() < 1e-9,
             "joint {i}: HAL stance {} vs config {}",

@@ -37,10 +37,11 @@ fn settings(backend: SolverBackend, warm: bool) -> SolverSettings {
 /// infeasible); returns (path, allocations, bytes) per solve.
 fn run(settings: &SolverSettings, mixed: bool) -> Vec<(SolvePath, usize, usize)> {
     let n_rows = 31;
-    let mut solver = QpSolver::new(n_rows, settings).expect("setup");
-    let mut sequence = RandomQpSequence::new(5, n_rows);
+    let n_vars = 12;
+    let mut solver = QpSolver::new(n_vars, n_rows, settings).expect("setup");
+    let mut sequence = RandomQpSequence::new(5, n_vars, n_rows);
     let mut rng = TestRng::new(6);
-    let mut problem = QpProblem::new(n_rows);
+    let mut problem = QpProblem::new(n_vars, n_rows);
     let mut x = VarVector::zeros();
     let mut log = Vec::with_capacity(1000);
     for k in 0..1000 {

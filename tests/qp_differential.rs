@@ -56,10 +56,17 @@ fn run(first: usize, stride: usize, end: usize) -> Result<([Tally; 4], u64), Str
             16..=17 => 16 + s % 16,
             _ => 7 + s % 25,
         };
-        let mut bench = Bench::new(n_rows, &settings);
-        let mut problem = QpProblem::new(n_rows);
+        // COMAN's 6 + 6 joints mostly; every fourth sequence another robot's
+        // 5 + 5, 7 + 7 or 8 + 8 (the QP's dimension follows the legs).
+        let n_vars = if s % 4 == 3 {
+            [10, 14, 16][(s / 4) % 3]
+        } else {
+            12
+        };
+        let mut bench = Bench::new(n_vars, n_rows, &settings);
+        let mut problem = QpProblem::new(n_vars, n_rows);
         let mut rng = TestRng::new(0x1234_5678 ^ (s as u64).wrapping_mul(0x9E37_79B9));
-        let mut sequence = RandomQpSequence::new(0xd1ff_0000 + s as u64, n_rows);
+        let mut sequence = RandomQpSequence::new(0xd1ff_0000 + s as u64, n_vars, n_rows);
         if (14..=15).contains(&family) {
             sequence.jump_probability = 0.3;
         }
@@ -74,7 +81,7 @@ fn run(first: usize, stride: usize, end: usize) -> Result<([Tally; 4], u64), Str
                 }
             }
             let at = |e: String| {
-                format!("sequence {s} (family {family}) step {step} rows {n_rows}: {e}")
+                format!("sequence {s} (family {family}) step {step} vars {n_vars} rows {n_rows}: {e}")
             };
             let tally = &mut tallies[family_group(family)];
             let outcome = check(&mut bench, &problem, tally).map_err(at)?;

@@ -9,7 +9,7 @@ use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::ControllerModel;
 use sidestep::gait::{load_scenario_named, scenarios_dir};
 use sidestep::model::{
-    forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace, N_JOINTS,
+    forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace, MAX_JOINTS,
 };
 use sidestep::qp::tasks::rotation_error;
 use sidestep::scenario::{run_scenario, scenario_for_robot, RunOptions, ScenarioRun};
@@ -38,7 +38,7 @@ fn jacobian_fd_error(m: &ControllerModel, q: &JointVector) -> f64 {
     let jac = [*ws.sole_jacobian(0), *ws.sole_jacobian(1)];
     let h = 1e-6;
     let mut worst: f64 = 0.0;
-    for j in 0..N_JOINTS {
+    for j in 0..robot.n_joints() {
         let (mut qp, mut qm) = (*q, *q);
         qp[j] += h;
         qm[j] -= h;
@@ -64,7 +64,7 @@ proptest! {
     #[test]
     fn jacobians_equal_finite_differences_on_every_robot(
         robot in 0usize..3,
-        u in proptest::collection::vec(0.0f64..1.0, N_JOINTS),
+        u in proptest::collection::vec(0.0f64..1.0, MAX_JOINTS),
     ) {
         let m = model(ROBOTS[robot]);
         let (lo, hi) = (m.robot.lower_limits_rad(), m.robot.upper_limits_rad());

@@ -59,7 +59,7 @@ fn active_set_answers_on_every_scenario_tick_match_clarabel() {
         let n_rows = r.model.n_rows();
         let mut ws = TickWorkspace::new(&r.model).unwrap();
         let mut out = TickOutput::new(n_rows);
-        let mut bench = Bench::new(n_rows, &r.model.solver);
+        let mut bench = Bench::new(r.model.robot.n_joints(), n_rows, &r.model.solver);
         let mut tally = Tally::default();
         for (k, rec) in r.inputs.iter().enumerate() {
             let i = rec.tick_inputs(&r.obstacles);

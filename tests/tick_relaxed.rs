@@ -125,7 +125,8 @@ fn infeasible_tick_publishes_the_relaxed_answer_and_no_pair_sinks_below_d_s() {
         warm_start_enabled: false,
         ..SolverSettings::default()
     };
-    let mut clarabel = QpSolver::new(model.n_rows(), &clarabel_settings).unwrap();
+    let mut clarabel =
+        QpSolver::new(model.robot.n_joints(), model.n_rows(), &clarabel_settings).unwrap();
     let mut x = VarVector::zeros();
     let oracle = clarabel.solve(ws.problem(), &mut x);
     assert_eq!(oracle.status, QpStatus::Infeasible);

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::loader::parse_toml;
 use super::problems::{read_text, ConfigError, Problems};
 use super::schema::{ControllerConfig, LegSection, SegmentSection};
-use crate::model::{LegSpec, ModelError, RobotModel, LEG_JOINTS};
+use crate::model::{LegSpec, ModelError, RobotModel, MAX_LEG_JOINTS, MIN_LEG_JOINTS};
 
 /// Segment parts each leg must have, in the order the controller indexes them.
 pub const SEGMENT_PARTS: [&str; 4] = ["thigh", "calf", "ankle", "foot"];
@@ -75,13 +75,29 @@ fn build_model(
                 ok = false;
             }
         }
-        if leg.joints.len() != LEG_JOINTS {
+        if !(MIN_LEG_JOINTS..=MAX_LEG_JOINTS).contains(&leg.joints.len()) {
             problems.push(
                 format!("robot.legs[{i}].joints"),
-                format!("need {LEG_JOINTS} joints, found {}", leg.joints.len()),
+                format!(
+                    "need {MIN_LEG_JOINTS} to {MAX_LEG_JOINTS} joints, found {}",
+                    leg.joints.len()
+                ),
             );
             ok = false;
         }
+    }
+    // One `joints.stance_rad` serves both legs, so they have the same length.
+    let counts: Vec<usize> = config.robot.legs.iter().map(|l| l.joints.len()).collect();
+    if ok && counts.first() != counts.last() {
+        problems.push(
+            "robot.legs[1].joints",
+            format!(
+                "both legs need the same number of joints (joints.stance_rad serves both): \
+                 {} and {}",
+                counts[0], counts[1]
+            ),
+        );
+        ok = false;
     }
     if !urdf.is_file() {
         problems.push("robot.urdf", format!("{} is not a file", urdf.display()));
@@ -141,18 +157,21 @@ fn check_numbers(c: &ControllerConfig, model: Option<&RobotModel>, p: &mut Probl
     if let Some(v) = c.joints.velocity_limit_rad_s {
         p.positive("joints.velocity_limit_rad_s", v, f64::INFINITY);
     }
-    if c.joints.stance_rad.len() != LEG_JOINTS {
+    // One angle per joint of a leg, proximal → distal; without a model (the URDF
+    // failed), the length the legs list.
+    let leg_joints = c.robot.legs.first().map_or(0, |l| l.joints.len());
+    if c.joints.stance_rad.len() != leg_joints {
         p.push(
             "joints.stance_rad",
             format!(
-                "need {LEG_JOINTS} angles, found {}",
+                "need {leg_joints} angles (one per joint of a leg), found {}",
                 c.joints.stance_rad.len()
             ),
         );
     } else if let Some(m) = model {
         for leg in 0..2 {
-            for (j, q) in c.joints.stance_rad.iter().enumerate() {
-                let k = leg * LEG_JOINTS + j;
+            for (q, k) in c.joints.stance_rad.iter().zip(m.leg_joints(leg)) {
+                let j = k - m.leg_joints(leg).start;
                 let (lo, hi) = (m.lower_limits_rad()[k], m.upper_limits_rad()[k]);
                 if !(lo..=hi).contains(q) {
                     p.push(

@@ -17,7 +17,7 @@ use super::faults::FaultFlags;
 use super::io::TickOutput;
 use super::setup::ControllerModel;
 use super::workspace::TickWorkspace;
-use crate::model::JointVector;
+use crate::model::{JointVector, MAX_JOINTS};
 use crate::qp::tasks::Twist;
 use crate::qp::VarVector;
 
@@ -99,7 +99,7 @@ pub fn hold(
     out.velocity_error = [Twist::zeros(); 2];
     ws.qdot_previous = JointVector::zeros();
     out.report.row_active.iter_mut().for_each(|a| *a = false);
-    out.report.bound_active_lower = [false; 12];
-    out.report.bound_active_upper = [false; 12];
+    out.report.bound_active_lower = [false; MAX_JOINTS];
+    out.report.bound_active_upper = [false; MAX_JOINTS];
     out.report.faults = faults | FaultFlags::HOLD;
 }

@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, Vector3};
 
 use super::faults::FaultFlags;
 use crate::config::MAX_OBSTACLES_LIMIT;
-use crate::model::JointVector;
+use crate::model::{JointVector, MAX_JOINTS};
 use crate::qp::tasks::Twist;
 use crate::qp::{QpOutcome, QpStatus, SolvePath};
 
@@ -115,9 +115,9 @@ pub struct TickReport {
     pub row_in_qp: Vec<bool>,
     /// Per row: the constraint is active at the solution.
     pub row_active: Vec<bool>,
-    /// Joints whose lower / upper bound is active.
-    pub bound_active_lower: [bool; 12],
-    pub bound_active_upper: [bool; 12],
+    /// Joints whose lower / upper bound is active (false past the robot's n).
+    pub bound_active_lower: [bool; MAX_JOINTS],
+    pub bound_active_upper: [bool; MAX_JOINTS],
     /// Smallest distance over the present rows (m); +∞ when none.
     pub min_distance_m: f64,
     /// Obstacle slots filled this tick (the nearest held obstacles in reach).
@@ -161,8 +161,8 @@ impl TickOutput {
                 row_present: vec![false; n_rows],
                 row_in_qp: vec![false; n_rows],
                 row_active: vec![false; n_rows],
-                bound_active_lower: [false; 12],
-                bound_active_upper: [false; 12],
+                bound_active_lower: [false; MAX_JOINTS],
+                bound_active_upper: [false; MAX_JOINTS],
                 min_distance_m: f64::INFINITY,
                 obstacles_used: 0,
             },

@@ -8,11 +8,14 @@ use crate::collision::{CollisionVolume, VolumeShape};
 use crate::config::schema::SegmentSection;
 use crate::config::LoadedConfig;
 use crate::model::{
-    forward_kinematics, JointVector, KinematicsWorkspace, LinkId, RobotModel, LEG_JOINTS,
+    forward_kinematics, JointVector, KinematicsWorkspace, LinkId, RobotModel,
 };
 use crate::qp::bounds::JointLimitDamper;
 use crate::qp::tasks::ObjectiveWeights;
 use crate::qp::{SolverBackend, SolverSettings};
+
+// A joint vector is the QP's variable vector: the two capacities are one.
+const _: () = assert!(crate::qp::MAX_VARS == crate::model::MAX_JOINTS);
 
 /// Segment parts of a leg, in index order.
 pub const PARTS: [&str; 4] = crate::config::SEGMENT_PARTS;
@@ -156,8 +159,8 @@ impl ControllerModel {
         }
         let mut stance_rad = JointVector::zeros();
         for leg in 0..2 {
-            for (j, q) in c.joints.stance_rad.iter().enumerate().take(LEG_JOINTS) {
-                stance_rad[leg * LEG_JOINTS + j] = *q;
+            for (k, q) in robot.leg_joints(leg).zip(&c.joints.stance_rad) {
+                stance_rad[k] = *q;
             }
         }
         let jt = &c.joint_tasks;
@@ -165,7 +168,7 @@ impl ControllerModel {
         // One limit for all joints when the config gives it (COMAN's URDF values are
         // placeholders), else each joint's URDF limit.
         let velocity_limit_rad_s = match c.joints.velocity_limit_rad_s {
-            Some(v) => JointVector::repeat(v),
+            Some(v) => JointVector::from_fn(|j, _| if j < robot.n_joints() { v } else { 0.0 }),
             None => *robot.velocity_limits_rad_s(),
         };
         let sv = &c.service;
@@ -271,7 +274,7 @@ fn leg_reach_m(robot: &RobotModel, segments: &[Segment]) -> f64 {
     for leg in 0..2 {
         let mut length = 0.0;
         let mut previous = nalgebra::Point3::origin();
-        for j in leg * LEG_JOINTS..(leg + 1) * LEG_JOINTS {
+        for j in robot.leg_joints(leg) {
             let origin = kin.joint_origin_pelvis(j);
             length += (origin - previous).norm();
             previous = origin;

@@ -16,6 +16,7 @@ use super::workspace::TickWorkspace;
 use crate::collision::{distance_lower_bound, pair_geometry_to, velocity_damper_rhs};
 use crate::model::{
     forward_kinematics, manipulability_gradient_to, point_jacobian_to, sole_jacobians, JointVector,
+    MAX_JOINTS,
 };
 use crate::qp::bounds::joint_bounds_to;
 use crate::qp::tasks::{cartesian_reference, joint_task_target, objective_to};
@@ -166,13 +167,13 @@ pub fn assemble(
     );
     let jacobians = [*ws.kin.sole_jacobian(0), *ws.kin.sole_jacobian(1)];
     objective_to(
+        model.robot.n_joints(),
         &jacobians,
         &gait.w_e,
         &ws.xdot,
         &b_jnt,
         &model.weights,
-        &mut ws.problem.hessian,
-        &mut ws.problem.gradient,
+        (&mut ws.problem.hessian, &mut ws.problem.gradient),
     );
     joint_bounds_to(
         q,
@@ -421,7 +422,7 @@ fn record_active_set(ws: &TickWorkspace, out: &mut TickOutput) {
     for (dst, src) in report.row_active.iter_mut().zip(ws.solver.active_rows()) {
         *dst = *src;
     }
-    for j in 0..12 {
+    for j in 0..MAX_JOINTS {
         report.bound_active_lower[j] = ws.solver.lower_multipliers()[j] > 0.0;
         report.bound_active_upper[j] = ws.solver.upper_multipliers()[j] > 0.0;
     }

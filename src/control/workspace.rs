@@ -49,6 +49,7 @@ impl TickWorkspace {
     /// Allocates every buffer and sets up the solver once.
     pub fn new(model: &ControllerModel) -> Result<Self, WorkspaceError> {
         let n_rows = model.n_rows();
+        let n_vars = model.robot.n_joints();
         let placeholder = VolumeShape::OrientedBox {
             frame_T_box: Isometry3::identity(),
             half_extents_m: Vector3::new(0.01, 0.01, 0.01),
@@ -61,8 +62,9 @@ impl TickWorkspace {
             .map_err(|e| WorkspaceError::Volume(e.to_string()))?;
         Ok(Self {
             kin: KinematicsWorkspace::new(&model.robot),
-            problem: QpProblem::new(n_rows),
-            solver: QpSolver::new(n_rows, &model.solver).map_err(WorkspaceError::Solver)?,
+            problem: QpProblem::new(n_vars, n_rows),
+            solver: QpSolver::new(n_vars, n_rows, &model.solver)
+                .map_err(WorkspaceError::Solver)?,
             obstacle_volumes,
             pair: PairGeometry::default(),
             jac_a: PointJacobian::zeros(),

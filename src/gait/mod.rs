@@ -46,7 +46,7 @@ pub use foot_rectangle::FootRectangle;
 pub use footstep_plan::{Footstep, FootstepPlan, LandingShiftError, Phase, PlannedStep};
 pub use generator::{GaitError, GaitGenerator};
 pub use preview::{PreviewController, PreviewError, PreviewGains};
-pub use sample::{GaitSample, Support};
+pub use sample::{GaitSample, Support, W_E_LEN};
 pub use scenario_load::{list_scenarios, load_scenario, load_scenario_named, scenarios_dir};
 pub use scenario_spec::{
     CartesianDof, LegName, Problem, ScenarioError, ScenarioSpec, StabiliserSpec,

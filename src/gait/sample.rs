@@ -6,6 +6,10 @@
 
 use nalgebra::{Isometry3, Vector2, Vector3, Vector6};
 
+/// Entries of the W_e diagonal: a twist's six per sole, two soles (task-space rows,
+/// not joints).
+pub const W_E_LEN: usize = 2 * 6;
+
 /// Which feet are on the ground.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Support {
@@ -52,7 +56,7 @@ pub struct GaitSample {
     /// d/dt of `pelvis_T_sole_des` (m/s, rad/s).
     pub pelvis_twist_sole_des: [Vector6<f64>; 2],
     /// Diagonal of W_e, 6 per sole (left, right), order vx vy vz wx wy wz.
-    pub w_e: [f64; 12],
+    pub w_e: [f64; W_E_LEN],
     /// Pose of the support sole in the world (in double support: the next step's
     /// support foot; after the last step: the foot that landed last).
     pub world_T_support_sole: Isometry3<f64>,
@@ -89,7 +93,7 @@ impl Default for GaitSample {
             world_twist_sole_des: [Vector6::zeros(); 2],
             pelvis_T_sole_des: [Isometry3::identity(); 2],
             pelvis_twist_sole_des: [Vector6::zeros(); 2],
-            w_e: [1.0; 12],
+            w_e: [1.0; W_E_LEN],
             world_T_support_sole: Isometry3::identity(),
             landing_target_world_m: Vector2::zeros(),
             landing_modification_armed: false,

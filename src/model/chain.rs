@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use nalgebra::Isometry3;
 use urdf_rs::{Joint, JointType, Robot};
 
-use super::{ModelError, LEG_JOINTS};
+use super::{ModelError, MAX_LEG_JOINTS, MIN_LEG_JOINTS};
 
 /// One leg as the config names it: joints proximal → distal and the sole frame (a URDF
 /// link, usually fixed to the foot, plus an optional fixed offset).
@@ -14,7 +14,7 @@ use super::{ModelError, LEG_JOINTS};
 pub struct LegSpec {
     /// Leg name used in messages ("left", "right").
     pub name: String,
-    /// The leg's six revolute joints, base → sole.
+    /// The leg's revolute joints, base → sole ([`MIN_LEG_JOINTS`]..=[`MAX_LEG_JOINTS`]).
     pub joints: Vec<String>,
     /// URDF link at the end of the chain; the sole is this link's frame moved by
     /// `sole_offset`.
@@ -81,11 +81,12 @@ pub(super) fn discover_leg<'a>(
     leg: &LegSpec,
 ) -> Result<LegPath<'a>, ModelError> {
     let leg_name = || leg.name.clone();
-    if leg.joints.len() != LEG_JOINTS {
+    if !(MIN_LEG_JOINTS..=MAX_LEG_JOINTS).contains(&leg.joints.len()) {
         return Err(ModelError::WrongJointCount {
             leg: leg_name(),
             found: leg.joints.len(),
-            expected: LEG_JOINTS,
+            min: MIN_LEG_JOINTS,
+            max: MAX_LEG_JOINTS,
         });
     }
     // Every listed joint exists and is revolute, before looking at the chain, so a typo
@@ -115,7 +116,7 @@ pub(super) fn discover_leg<'a>(
     }
 
     let joints = walk_up(by_child, base_link, leg)?;
-    let mut revolute: Vec<String> = Vec::with_capacity(LEG_JOINTS);
+    let mut revolute: Vec<String> = Vec::with_capacity(leg.joints.len());
     for joint in &joints {
         match joint.joint_type {
             JointType::Fixed => {}

@@ -20,15 +20,18 @@ pub enum ModelError {
         /// Requested base link.
         base: String,
     },
-    /// A leg does not list exactly [`LEG_JOINTS`](super::LEG_JOINTS) joints.
-    #[error("{leg} leg: lists {found} joints, the model needs exactly {expected}")]
+    /// A leg lists fewer than [`MIN_LEG_JOINTS`](super::MIN_LEG_JOINTS) or more than
+    /// [`MAX_LEG_JOINTS`](super::MAX_LEG_JOINTS) joints.
+    #[error("{leg} leg: lists {found} joints, a leg needs {min} to {max}")]
     WrongJointCount {
         /// Leg name.
         leg: String,
         /// Joints listed.
         found: usize,
-        /// Joints required.
-        expected: usize,
+        /// Fewest joints allowed.
+        min: usize,
+        /// Most joints allowed.
+        max: usize,
     },
     /// The sole frame is not a link of the URDF.
     #[error("{leg} leg: sole frame `{sole}` is not a link of the URDF")]

@@ -11,7 +11,7 @@
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
-use super::{JointVector, LinkId, PointJacobian, RobotModel, SoleJacobian, LEG_JOINTS, N_JOINTS};
+use super::{JointVector, LinkId, PointJacobian, RobotModel, SoleJacobian, MAX_JOINTS};
 
 /// Every mutable kinematics buffer, sized once from a [`RobotModel`] in [`Self::new`].
 ///
@@ -23,11 +23,13 @@ pub struct KinematicsWorkspace {
     /// `pelvis_T_link[i]`: pose of chain link `i` in the pelvis frame (m, unit quaternion).
     pelvis_T_link: Vec<Isometry3<f64>>,
     /// Joint axis directions (unit) in pelvis axes, joint-vector order.
-    axis_pelvis: [Vector3<f64>; N_JOINTS],
+    axis_pelvis: [Vector3<f64>; MAX_JOINTS],
     /// A point of each joint axis (the joint frame origin) in the pelvis frame (m).
-    origin_pelvis: [Point3<f64>; N_JOINTS],
+    origin_pelvis: [Point3<f64>; MAX_JOINTS],
     sole_jacobian: [SoleJacobian; 2],
     sole_links: [LinkId; 2],
+    /// Each leg's joints in the joint vector (the model's).
+    leg_joints: [std::ops::Range<usize>; 2],
     /// Returned for ids out of range.
     identity: Isometry3<f64>,
     /// Returned for leg indices out of range.
@@ -40,10 +42,11 @@ impl KinematicsWorkspace {
     pub fn new(model: &RobotModel) -> Self {
         Self {
             pelvis_T_link: vec![Isometry3::identity(); model.links.len()],
-            axis_pelvis: [Vector3::zeros(); N_JOINTS],
-            origin_pelvis: [Point3::origin(); N_JOINTS],
+            axis_pelvis: [Vector3::zeros(); MAX_JOINTS],
+            origin_pelvis: [Point3::origin(); MAX_JOINTS],
             sole_jacobian: [SoleJacobian::zeros(); 2],
             sole_links: model.sole_links,
+            leg_joints: [model.leg_joints(0), model.leg_joints(1)],
             identity: Isometry3::identity(),
             zero_jacobian: SoleJacobian::zeros(),
         }
@@ -68,6 +71,12 @@ impl KinematicsWorkspace {
     /// than 0, 1.
     pub fn sole_jacobian(&self, leg: usize) -> &SoleJacobian {
         self.sole_jacobian.get(leg).unwrap_or(&self.zero_jacobian)
+    }
+
+    /// Indices of `leg`'s joints in the joint vector (the model's); empty for a leg
+    /// other than 0, 1.
+    pub fn leg_joint_range(&self, leg: usize) -> std::ops::Range<usize> {
+        self.leg_joints.get(leg).cloned().unwrap_or(0..0)
     }
 
     /// Origin of joint `joint`'s frame (a point on its axis) in the pelvis frame (m);
@@ -131,17 +140,20 @@ pub fn point_jacobian_to(
     let Some(leg) = chain_link.leg else {
         return;
     };
+    let Some(range) = ws.leg_joints.get(leg) else {
+        return;
+    };
     let joints = ws.axis_pelvis.iter().zip(&ws.origin_pelvis).enumerate();
-    // j < N_JOINTS: it enumerates the 12-element axis arrays.
+    // j < MAX_JOINTS: it enumerates the capacity-sized axis arrays.
     for (j, (axis, origin)) in joints
-        .skip(leg * LEG_JOINTS)
-        .take(chain_link.joints_above.min(LEG_JOINTS))
+        .skip(range.start)
+        .take(chain_link.joints_above.min(range.len()))
     {
         out.set_column(j, &axis.cross(&(p_pelvis - origin)));
     }
 }
 
-/// Both 6×12 sole Jacobians (linear velocity of the sole frame origin, then angular
+/// Both 6 × capacity sole Jacobians (linear velocity of the sole frame origin, then angular
 /// velocity, pelvis axes; zero columns for the other leg). Needs [`forward_kinematics`].
 pub fn sole_jacobians(model: &RobotModel, ws: &mut KinematicsWorkspace) {
     for leg in 0..2 {
@@ -150,17 +162,18 @@ pub fn sole_jacobians(model: &RobotModel, ws: &mut KinematicsWorkspace) {
             None => Point3::origin(),
         };
         let (axes, origins) = (&ws.axis_pelvis, &ws.origin_pelvis);
-        let Some(jacobian) = ws.sole_jacobian.get_mut(leg) else {
+        let (Some(jacobian), Some(range)) =
+            (ws.sole_jacobian.get_mut(leg), ws.leg_joints.get(leg))
+        else {
             continue;
         };
         jacobian.fill(0.0);
-        let first = leg * LEG_JOINTS;
         for (j, (axis, origin)) in axes
             .iter()
             .zip(origins)
             .enumerate()
-            .skip(first)
-            .take(LEG_JOINTS)
+            .skip(range.start)
+            .take(range.len())
         {
             let linear = axis.cross(&(p_sole - origin));
             jacobian.fixed_view_mut::<3, 1>(0, j).copy_from(&linear);

@@ -1,10 +1,13 @@
 //! Manipulability of both legs (eq 16) and its analytic gradient (eq 17's ∇f), hot path.
 //!
-//! Each sole Jacobian J_i is 6×12 with the other leg's columns zero, so J_i J_iᵀ = B_i B_iᵀ
-//! with B_i the leg's square 6×6 block and sqrt(det(J_i J_iᵀ)) = |det B_i| = Π σ(B_i).
-//! Computing |det B_i| directly avoids the square root of a rounding-negative
-//! determinant near a singularity (straight knee). Units: m³ (three linear rows).
-//! Nothing here allocates or panics.
+//! Each sole Jacobian J_i is nonzero only over its own leg's L columns, its block B_i
+//! (6 × L), so J_i J_iᵀ = B_i B_iᵀ. With B_i = U Σ Vᵀ, the measure is the product of its
+//! min(6, L) largest singular values: sqrt(det(B Bᵀ)) for L ≥ 6 (Yoshikawa's), and
+//! sqrt(det(Bᵀ B)) for a 5-joint leg, whose B Bᵀ is always singular (the volume of the
+//! velocities it can reach, not zero everywhere). For the square L = 6 of COMAN, TALOS and
+//! the G1 it is |det B_i|, computed directly: that avoids the square root of a
+//! rounding-negative determinant near a singularity (straight knee) and an SVD per tick.
+//! Units: m³ (three linear rows). Nothing here allocates or panics.
 
 #![deny(
     clippy::unwrap_used,
@@ -13,34 +16,67 @@
     clippy::indexing_slicing
 )]
 
-use nalgebra::{Matrix6, Vector3, Vector6, SVD};
+use nalgebra::{Matrix6, SMatrix, Vector3, Vector6, SVD};
 
 use super::{
     forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace, RobotModel, SoleJacobian,
-    LEG_JOINTS,
+    MAX_LEG_JOINTS,
 };
+
+/// A leg's own columns of its sole Jacobian, L used and the rest zero.
+type LegBlock = SMatrix<f64, 6, MAX_LEG_JOINTS>;
+
+/// Rows of a sole Jacobian (the twist's), so the square leg of the fast path.
+const TWIST_ROWS: usize = 6;
 
 /// SVD iteration cap: a 6×6 converges in a few dozen sweeps; a cap keeps a pathological
 /// input from looping (nalgebra's 0 means "no cap").
 const SVD_MAX_ITERATIONS: usize = 200;
 
-/// The leg's own 6×6 block of its sole Jacobian (columns leg*6 .. leg*6+6).
-fn leg_block(jacobian: &SoleJacobian, leg: usize) -> Matrix6<f64> {
-    if leg == 0 {
-        jacobian.fixed_view::<6, LEG_JOINTS>(0, 0).into_owned()
-    } else {
-        jacobian
-            .fixed_view::<6, LEG_JOINTS>(0, LEG_JOINTS)
-            .into_owned()
+/// The leg's own block of its sole Jacobian: columns `first..first + len` of `jacobian`.
+fn leg_block(jacobian: &SoleJacobian, first: usize, len: usize) -> LegBlock {
+    let mut block = LegBlock::zeros();
+    for (k, mut column) in block.column_iter_mut().enumerate().take(len) {
+        if let Some(source) = jacobian.column_iter().nth(first + k) {
+            column.copy_from(&source);
+        }
     }
+    block
+}
+
+/// The square 6 × 6 part of a block (its first six columns).
+fn square(block: &LegBlock) -> Matrix6<f64> {
+    block.fixed_view::<6, 6>(0, 0).into_owned()
+}
+
+/// One leg's term of eq 16 (m³): |det B| for six joints, else the product of the
+/// min(6, L) largest singular values of B; 0 when B is not finite or its SVD fails.
+fn block_manipulability(block: &LegBlock, len: usize) -> f64 {
+    if len == TWIST_ROWS {
+        return square(block).determinant().abs();
+    }
+    if !block.iter().all(|v| v.is_finite()) {
+        return 0.0;
+    }
+    let eps = f64::EPSILON * 5.0;
+    SVD::try_new_unordered(*block, false, false, eps, SVD_MAX_ITERATIONS).map_or(0.0, |svd| {
+        let mut sigma: [f64; TWIST_ROWS] = svd.singular_values.into();
+        sigma.sort_unstable_by(|a, b| b.total_cmp(a));
+        sigma.iter().take(len.min(TWIST_ROWS)).product()
+    })
 }
 
 /// Eq 16: f(q) = Σ_legs sqrt(det(J_i J_iᵀ)) (m³), from the sole Jacobians in `ws`
 /// (call [`sole_jacobians`] first). A singular leg (e.g. straight knee) adds zero.
 pub fn manipulability(ws: &KinematicsWorkspace) -> f64 {
-    (0..2)
-        .map(|leg| leg_block(ws.sole_jacobian(leg), leg).determinant().abs())
-        .sum()
+    (0..2).map(|leg| leg_manipulability(ws, leg)).sum()
+}
+
+/// One leg's term of [`manipulability`] (m³); 0 for a leg other than 0, 1.
+pub fn leg_manipulability(ws: &KinematicsWorkspace, leg: usize) -> f64 {
+    let range = ws.leg_joint_range(leg);
+    let block = leg_block(ws.sole_jacobian(leg), range.start, range.len());
+    block_manipulability(&block, range.len())
 }
 
 /// ∇f(q) (m³/rad, joint-vector order) written to `out`, analytic.
@@ -52,8 +88,8 @@ pub fn manipulability(ws: &KinematicsWorkspace) -> f64 {
 /// ∂[v_j; ω_j] = [z_j × v_k; 0]. At an exact singularity (a straight knee, e.g. q = 0)
 /// |det B| has a kink: the result is a one-sided derivative whose sign is whatever the
 /// SVD's singular vectors give (f grows either way); keep the stance off it. A leg whose
-/// Jacobian is not finite, or whose SVD fails, gets zeros. Cost: one 6×6 LU per leg, an
-/// SVD only near a singularity.
+/// Jacobian is not finite, or whose SVD fails, gets zeros. Cost: one 6×6 LU per
+/// six-joint leg, an SVD only near a singularity (and always for other lengths).
 pub fn manipulability_gradient_to(
     model: &RobotModel,
     ws: &mut KinematicsWorkspace,
@@ -64,15 +100,13 @@ pub fn manipulability_gradient_to(
     sole_jacobians(model, ws);
     out.fill(0.0);
     for leg in 0..2 {
-        let block = leg_block(ws.sole_jacobian(leg), leg);
-        let mut leg_gradient = Vector6::zeros();
-        leg_gradient_to(&block, &mut leg_gradient);
-        let mut target = if leg == 0 {
-            out.fixed_rows_mut::<LEG_JOINTS>(0)
-        } else {
-            out.fixed_rows_mut::<LEG_JOINTS>(LEG_JOINTS)
-        };
-        target.copy_from(&leg_gradient);
+        let range = ws.leg_joint_range(leg);
+        let block = leg_block(ws.sole_jacobian(leg), range.start, range.len());
+        let mut leg_gradient = [0.0; MAX_LEG_JOINTS];
+        leg_gradient_to(&block, range.len(), &mut leg_gradient);
+        for (dst, src) in out.iter_mut().skip(range.start).zip(&leg_gradient).take(range.len()) {
+            *dst = *src;
+        }
     }
 }
 
@@ -118,19 +152,65 @@ fn gradient_weight_svd(block: &Matrix6<f64>) -> Option<Matrix6<f64>> {
     Some(u * Matrix6::from_diagonal(&cofactor) * v_t)
 }
 
-/// Gradient of Π σ(B) (= |det B|) with respect to the leg's six joints.
-fn leg_gradient_to(block: &Matrix6<f64>, out: &mut Vector6<f64>) {
+/// W (6 × L) with ∂f/∂q_k = <∂B/∂q_k, W>_F for a leg of `len` joints: the square
+/// forms above for six, else U diag(c) Vᵀ over the min(6, L) largest singular values
+/// (c_i the product of the others; zero for the smallest of a 5-joint leg).
+fn leg_weight(block: &LegBlock, len: usize) -> Option<LegBlock> {
+    if len == TWIST_ROWS {
+        let weight = gradient_weight(&square(block))?;
+        let mut out = LegBlock::zeros();
+        out.fixed_view_mut::<6, 6>(0, 0).copy_from(&weight);
+        return Some(out);
+    }
+    if !block.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let eps = f64::EPSILON * 5.0;
+    let svd = SVD::try_new_unordered(*block, true, true, eps, SVD_MAX_ITERATIONS)?;
+    let (u, v_t) = (svd.u?, svd.v_t?);
+    // Singular values ranked largest first, with their index in the SVD.
+    let mut ranked = [(0.0, 0usize); TWIST_ROWS];
+    for (slot, (i, sigma)) in ranked.iter_mut().zip(svd.singular_values.iter().enumerate()) {
+        *slot = (*sigma, i);
+    }
+    ranked.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+    // The smallest singular value is left out of a leg with fewer joints than rows.
+    let keep = len.min(TWIST_ROWS);
+    let mut cofactor = [0.0; TWIST_ROWS];
+    for (rank, &(_, i)) in ranked.iter().enumerate().take(keep) {
+        let others: f64 = ranked
+            .iter()
+            .take(keep)
+            .enumerate()
+            .filter(|&(other, _)| other != rank)
+            .map(|(_, &(sigma, _))| sigma)
+            .product();
+        if let Some(c) = cofactor.get_mut(i) {
+            *c = others;
+        }
+    }
+    let mut weight = LegBlock::zeros();
+    for (i, c) in cofactor.iter().enumerate() {
+        if *c != 0.0 {
+            weight += u.column(i) * v_t.row(i) * *c;
+        }
+    }
+    Some(weight)
+}
+
+/// Gradient of the leg's term of eq 16 with respect to its `len` joints.
+fn leg_gradient_to(block: &LegBlock, len: usize, out: &mut [f64; MAX_LEG_JOINTS]) {
     out.fill(0.0);
-    let Some(weight) = gradient_weight(block) else {
+    let Some(weight) = leg_weight(block, len) else {
         return;
     };
     let linear = |j: usize| -> Vector3<f64> { block.fixed_view::<3, 1>(0, j).into_owned() };
     let angular = |j: usize| -> Vector3<f64> { block.fixed_view::<3, 1>(3, j).into_owned() };
-    for (k, g) in out.iter_mut().enumerate() {
+    for (k, g) in out.iter_mut().enumerate().take(len) {
         let z_k = angular(k);
         let v_k = linear(k);
         let mut sum = 0.0;
-        for j in 0..LEG_JOINTS {
+        for j in 0..len {
             let w_linear = weight.fixed_view::<3, 1>(0, j);
             let w_angular = weight.fixed_view::<3, 1>(3, j);
             if j >= k {

@@ -1,13 +1,16 @@
 //! Leg kinematics of COMAN in the pelvis frame (paper Sec II-A.1).
 //!
-//! Setup reads the URDF once and freezes a [`RobotModel`]: two 6-joint chains from the
-//! base link (`Waist`, the pelvis) to each sole frame, with joint limits. Every tick then
+//! Setup reads the URDF once and freezes a [`RobotModel`]: two chains of
+//! [`MIN_LEG_JOINTS`]..=[`MAX_LEG_JOINTS`] revolute joints from the base link (COMAN's
+//! `Waist`, the pelvis) to each sole frame, with joint limits; the config names them. Every tick then
 //! runs [`forward_kinematics`], [`sole_jacobians`], [`point_jacobian_to`] and the
 //! manipulability terms (eq 16) over a [`KinematicsWorkspace`] made once from the model.
 //!
 //! Everything is expressed in the pelvis (base link) frame: x forward, y left, z up.
-//! Joint vector order: the left leg's six joints, then the right leg's, each proximal →
-//! distal (`config/robots/coman.toml`).
+//! Joint vector order: the left leg's joints, then the right leg's, each proximal →
+//! distal (`config/robots/coman.toml`). The vectors and Jacobians have a fixed capacity
+//! of [`MAX_JOINTS`] (the wire's); a model with n joints uses entries 0..n and keeps the
+//! rest at zero, so sums, norms and products over the whole capacity are those over n.
 //!
 //! This stage must never allocate or panic after construction: hot functions take
 //! fixed-size nalgebra types or workspace buffers sized in `new()`, and an out-of-range
@@ -29,21 +32,33 @@ mod tests;
 pub use chain::LegSpec;
 pub use error::ModelError;
 pub use kinematics::{forward_kinematics, point_jacobian_to, sole_jacobians, KinematicsWorkspace};
-pub use manipulability::{manipulability, manipulability_gradient_to};
+pub use manipulability::{leg_manipulability, manipulability, manipulability_gradient_to};
 pub use robot::RobotModel;
 
-/// Joints per leg chain (hip pitch, hip roll, hip yaw, knee, ankle roll, ankle pitch).
-pub const LEG_JOINTS: usize = 6;
-/// Joints of both legs: the length of [`JointVector`].
-pub const N_JOINTS: usize = 2 * LEG_JOINTS;
+/// Fewest revolute joints a leg chain may have (a 5-joint leg still places its sole in
+/// x, y, z, pitch and roll).
+pub const MIN_LEG_JOINTS: usize = 5;
+/// Most revolute joints a leg chain may have.
+pub const MAX_LEG_JOINTS: usize = 8;
+/// Capacity of a [`JointVector`]: two of the longest legs, also the wire's joint capacity.
+pub const MAX_JOINTS: usize = 2 * MAX_LEG_JOINTS;
 
-/// Joint positions (rad) or velocities (rad/s): left leg 0..6, right leg 6..12.
-pub type JointVector = nalgebra::SVector<f64, N_JOINTS>;
-/// 6×12: rows 0..3 linear velocity of the sole point (m/s per rad/s), rows 3..6 angular
-/// velocity (rad/s per rad/s), both in pelvis axes. The other leg's columns are zero.
-pub type SoleJacobian = nalgebra::SMatrix<f64, 6, N_JOINTS>;
-/// 3×12 linear-velocity Jacobian (m/s per rad/s) of a point fixed to a link, pelvis axes.
-pub type PointJacobian = nalgebra::SMatrix<f64, 3, N_JOINTS>;
+/// Joint positions (rad) or velocities (rad/s): the left leg's n_L joints at 0..n_L,
+/// the right leg's at n_L..n ([`RobotModel::leg_joints`]); entries n.. stay zero.
+pub type JointVector = nalgebra::SVector<f64, MAX_JOINTS>;
+/// 6 × capacity: rows 0..3 linear velocity of the sole point (m/s per rad/s), rows 3..6
+/// angular velocity (rad/s per rad/s), both in pelvis axes. Only the leg's own columns
+/// are nonzero.
+pub type SoleJacobian = nalgebra::SMatrix<f64, 6, MAX_JOINTS>;
+/// 3 × capacity linear-velocity Jacobian (m/s per rad/s) of a point fixed to a link,
+/// pelvis axes; only the columns of the joints that move the link are nonzero.
+pub type PointJacobian = nalgebra::SMatrix<f64, 3, MAX_JOINTS>;
+
+/// A joint vector holding `values` at 0..len (at most [`MAX_JOINTS`] of them; the
+/// rest zero). Setup and offline code: the tick reads its vectors as they come.
+pub fn joint_vector_from(values: &[f64]) -> JointVector {
+    JointVector::from_fn(|i, _| values.get(i).copied().unwrap_or(0.0))
+}
 
 /// Index of a link of the model's chains (base, then left chain, then right chain).
 ///

@@ -6,12 +6,14 @@ use std::path::Path;
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::chain::{discover_leg, joints_by_child, LegSpec};
-use super::{JointVector, LinkId, ModelError, LEG_JOINTS, N_JOINTS};
+use std::ops::Range;
+
+use super::{JointVector, LinkId, ModelError};
 
 /// The revolute joint between a chain link and its parent.
 #[derive(Clone, Debug)]
 pub(super) struct ChainJoint {
-    /// Index in the joint vector (0..12).
+    /// Index in the joint vector (0..n).
     pub(super) index: usize,
     /// Unit axis in the joint frame (= child link frame).
     pub(super) axis: Unit<Vector3<f64>>,
@@ -33,12 +35,20 @@ pub(super) struct ChainLink {
     pub(super) joints_above: usize,
 }
 
-/// Two 6-joint leg chains from the base link (the pelvis), frozen after construction.
+/// Where each leg's joints sit in the joint vector: `first[leg]..first[leg] + count[leg]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct LegLayout {
+    pub(super) first: [usize; 2],
+    pub(super) count: [usize; 2],
+}
+
+/// Two leg chains from the base link (the pelvis), frozen after construction.
 #[derive(Clone, Debug)]
 pub struct RobotModel {
     pub(super) links: Vec<ChainLink>,
     pub(super) sole_links: [LinkId; 2],
-    joint_names: [String; N_JOINTS],
+    pub(super) layout: LegLayout,
+    joint_names: Vec<String>,
     leg_names: [String; 2],
     lower_rad: JointVector,
     upper_rad: JointVector,
@@ -58,7 +68,7 @@ fn origin_isometry(pose: &urdf_rs::Pose) -> Isometry3<f64> {
 
 impl RobotModel {
     /// Builds the model from a parsed URDF: `base_link` is the pelvis; `legs[0]` is the
-    /// left leg (joints 0..6), `legs[1]` the right (6..12). Limits come from the URDF.
+    /// left leg (joints 0..n_L), `legs[1]` the right (n_L..n). Limits come from the URDF.
     pub fn from_urdf(
         robot: &urdf_rs::Robot,
         base_link: &str,
@@ -96,7 +106,15 @@ impl RobotModel {
         let mut upper_rad = JointVector::zeros();
         let mut velocity_rad_s = JointVector::zeros();
         let mut sole_index = [0usize; 2];
+        let mut layout = LegLayout {
+            first: [0; 2],
+            count: [0; 2],
+        };
         for (leg_index, leg) in legs.iter().enumerate() {
+            // Checked by `discover_leg` below: 5..=8 joints per leg, so both fit the
+            // vector's capacity.
+            layout.first[leg_index] = if leg_index == 0 { 0 } else { layout.count[0] };
+            layout.count[leg_index] = leg.joints.len();
             let path = discover_leg(robot, &by_child, base_link, leg)?;
             let mut parent = 0usize;
             let mut joints_above = 0usize;
@@ -112,7 +130,7 @@ impl RobotModel {
                     continue;
                 }
                 let chain_joint = if joint.joint_type == urdf_rs::JointType::Revolute {
-                    let index = leg_index * LEG_JOINTS + joints_above;
+                    let index = layout.first[leg_index] + joints_above;
                     lower_rad[index] = joint.limit.lower;
                     upper_rad[index] = joint.limit.upper;
                     velocity_rad_s[index] = joint.limit.velocity;
@@ -155,15 +173,11 @@ impl RobotModel {
         }
         // Indices are < links.len() <= u16::MAX, checked just above.
         let sole_links = sole_index.map(|i| LinkId(i as u16));
-        let joint_names = std::array::from_fn(|i| {
-            legs.get(i / LEG_JOINTS)
-                .and_then(|leg| leg.joints.get(i % LEG_JOINTS))
-                .cloned()
-                .unwrap_or_default()
-        });
+        let joint_names = legs.iter().flat_map(|leg| leg.joints.clone()).collect();
         Ok(Self {
             links,
             sole_links,
+            layout,
             joint_names,
             leg_names: [legs[0].name.clone(), legs[1].name.clone()],
             lower_rad,
@@ -185,9 +199,24 @@ impl RobotModel {
         Self::from_urdf(&robot, base_link, legs)
     }
 
-    /// Joint names in joint-vector order (left 0..6, right 6..12).
-    pub fn joint_names(&self) -> &[String; N_JOINTS] {
+    /// Joint names in joint-vector order (left leg, then right), n of them.
+    pub fn joint_names(&self) -> &[String] {
         &self.joint_names
+    }
+
+    /// Number of joints n of both legs (the QP's dimension); a [`JointVector`] holds
+    /// them at 0..n.
+    pub fn n_joints(&self) -> usize {
+        self.layout.count[0] + self.layout.count[1]
+    }
+
+    /// Indices of `leg`'s joints in the joint vector, proximal → distal; empty for a
+    /// leg other than 0 or 1.
+    pub fn leg_joints(&self, leg: usize) -> Range<usize> {
+        match (self.layout.first.get(leg), self.layout.count.get(leg)) {
+            (Some(&first), Some(&count)) => first..first + count,
+            _ => 0..0,
+        }
     }
 
     /// Lower position limits (rad), from the URDF.

@@ -13,6 +13,10 @@ use proptest::prelude::*;
 
 use super::*;
 
+/// COMAN's legs: six joints each, twelve in all.
+const LEG_JOINTS: usize = 6;
+const N_JOINTS: usize = 2 * LEG_JOINTS;
+
 fn config_path(file: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("config")
@@ -60,10 +64,14 @@ fn coman() -> &'static RobotModel {
     })
 }
 
-/// Joint positions from fractions in [0, 1] of each joint's range.
-fn q_within_limits(model: &RobotModel, fractions: [f64; N_JOINTS]) -> JointVector {
+/// Joint positions from fractions in [0, 1] of each joint's range (zero past the
+/// fractions given).
+fn q_within_limits(model: &RobotModel, fractions: &[f64]) -> JointVector {
     let (lo, hi) = (model.lower_limits_rad(), model.upper_limits_rad());
-    JointVector::from_fn(|i, _| lo[i] + fractions[i] * (hi[i] - lo[i]))
+    JointVector::from_fn(|i, _| match fractions.get(i) {
+        Some(f) => lo[i] + f * (hi[i] - lo[i]),
+        None => 0.0,
+    })
 }
 
 fn pose_at(model: &RobotModel, q: &JointVector, link: LinkId) -> Isometry3<f64> {
@@ -246,7 +254,7 @@ proptest! {
     #[test]
     fn sole_jacobians_match_central_differences(fractions in proptest::array::uniform12(0.0f64..1.0)) {
         let model = coman();
-        let q = q_within_limits(model, fractions);
+        let q = q_within_limits(model, &fractions);
         let ws = sole_jacobians_at(model, &q);
         for leg in 0..2 {
             let sole = model.sole_link(leg);
@@ -272,7 +280,7 @@ proptest! {
         offset in proptest::array::uniform3(-0.2f64..0.2),
     ) {
         let model = coman();
-        let q = q_within_limits(model, fractions);
+        let q = q_within_limits(model, &fractions);
         let link = LinkId((link_pick % model.link_count()) as u16);
         let p_link = Point3::from(offset);
         let mut ws = KinematicsWorkspace::new(model);
@@ -295,7 +303,7 @@ proptest! {
         fractions in proptest::array::uniform12(0.0f64..1.0),
     ) {
         let model = coman();
-        let q = q_within_limits(model, fractions);
+        let q = q_within_limits(model, &fractions);
         let ws = sole_jacobians_at(model, &q);
         for leg in 0..2 {
             let p = Point3::from(ws.pelvis_T_sole(leg).translation.vector);
@@ -311,7 +319,7 @@ proptest! {
         fractions in proptest::array::uniform12(0.0f64..1.0),
     ) {
         let model = coman();
-        let q = q_within_limits(model, fractions);
+        let q = q_within_limits(model, &fractions);
         let mut ws = KinematicsWorkspace::new(model);
         let f_at = |ws: &mut KinematicsWorkspace, q: &JointVector| {
             forward_kinematics(model, ws, q);
@@ -458,11 +466,26 @@ mod chain_errors {
             "{err}"
         );
 
+        // Fewer than 5 or more than 8 joints: refused before the chain is walked.
+        let err = build_with_legs(&robot, |l| l[1].joints.truncate(4));
+        assert!(
+            matches!(&err, ModelError::WrongJointCount { found: 4, min: 5, max: 8, .. }),
+            "{err}"
+        );
+        let err = build_with_legs(&robot, |l| {
+            let extra = l[1].joints[..3].to_vec();
+            l[1].joints.extend(extra);
+        });
+        assert!(
+            matches!(&err, ModelError::WrongJointCount { found: 9, .. }),
+            "{err}"
+        );
+        // Five listed of a six-joint chain: the sixth is on the chain but not listed.
         let err = build_with_legs(&robot, |l| {
             l[1].joints.pop();
         });
         assert!(
-            matches!(&err, ModelError::WrongJointCount { found: 5, .. }),
+            matches!(&err, ModelError::UnlistedJoint { .. }),
             "{err}"
         );
 

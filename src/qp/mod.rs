@@ -9,5 +9,5 @@ pub mod tasks;
 pub use solver::{
     kkt_residuals, BoundState, FallbackCounts, KktResiduals, QpOutcome, QpProblem, QpSetupError,
     QpSolver, QpStatus, RelaxedWeights, SolvePath, SolverBackend, SolverSettings, VarMatrix,
-    VarVector, N_VARS,
+    VarVector, MAX_VARS,
 };

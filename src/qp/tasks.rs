@@ -58,14 +58,16 @@ pub struct ObjectiveWeights {
 /// Writes P = AᵀA and g = −Aᵀb for
 /// A = [w_cart W_e J; w_jnt A_jnt], b = [w_cart W_e ẋ; w_jnt b_jnt] (eq 5-9, 12-13),
 /// with `w_e` the diagonals of W_e per sole and `xdot` the references of eq 10.
+/// Only the first `n_vars` variables are in use: the joint task's diagonal stops
+/// there, so P's padding stays zero (the Jacobians' padding columns are zero).
 pub fn objective_to<const N: usize>(
+    n_vars: usize,
     jacobians: &[SMatrix<f64, 6, N>; 2],
     w_e: &[Twist; 2],
     xdot: &[Twist; 2],
     b_jnt: &SVector<f64, N>,
     weights: &ObjectiveWeights,
-    hessian: &mut SMatrix<f64, N, N>,
-    gradient: &mut SVector<f64, N>,
+    (hessian, gradient): (&mut SMatrix<f64, N, N>, &mut SVector<f64, N>),
 ) {
     let wc2 = weights.w_cart * weights.w_cart;
     let wj2 = weights.w_jnt * weights.w_jnt;
@@ -95,7 +97,7 @@ pub fn objective_to<const N: usize>(
         }
     }
     let a = weights.a_sum;
-    for i in 0..N {
+    for i in 0..n_vars.min(N) {
         hessian[(i, i)] += wj2 * a * a;
     }
     gradient.axpy(-wj2 * a, b_jnt, 1.0);
@@ -123,7 +125,7 @@ mod tests {
         ) {
             let weights = ObjectiveWeights { w_cart, w_jnt, a_sum: 1.0 };
             let (mut p, mut g) = (SMatrix::<f64, 4, 4>::zeros(), SVector::<f64, 4>::zeros());
-            objective_to(&[j0, j1], &[w0, w1], &[x0, x1], &bj, &weights, &mut p, &mut g);
+            objective_to(4, &[j0, j1], &[w0, w1], &[x0, x1], &bj, &weights, (&mut p, &mut g));
             let mut a = DMatrix::<f64>::zeros(16, 4);
             let mut b = DVector::<f64>::zeros(16);
             for (k, (j, (w, x))) in [(j0, (w0, x0)), (j1, (w1, x1))].iter().enumerate() {
@@ -198,7 +200,7 @@ mod tests {
             a_sum: 1.0,
         };
         let (mut p, mut g) = (SMatrix::<f64, 12, 12>::zeros(), SVector::<f64, 12>::zeros());
-        objective_to(&j, &w, &x, &bj, &weights, &mut p, &mut g);
+        objective_to(12, &j, &w, &x, &bj, &weights, (&mut p, &mut g));
         let (mut p_ref, mut g_ref) = (SMatrix::<f64, 12, 12>::zeros(), SVector::<f64, 12>::zeros());
         for leg in 0..2 {
             for r in 0..6 {

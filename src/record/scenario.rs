@@ -53,8 +53,9 @@ struct Telemetry {
 #[derive(Serialize, JsonSchema)]
 struct Targets {
     tick: u64,
-    /// Joint targets q* (rad), joint order of `config/robots/coman.toml`.
-    q_target_rad: [f64; 12],
+    /// Joint targets q* (rad), the robot's n joints in its config's order (left leg,
+    /// then right, each base → sole).
+    q_target_rad: Vec<f64>,
     fault_flags: u32,
     solve_path_name: String,
 }
@@ -65,7 +66,8 @@ struct Targets {
 struct Sensors {
     /// Tick whose targets the plant tracked.
     tick: u64,
-    q_rad: [f64; 12],
+    /// Joint angles (rad), same order as `q_target_rad`.
+    q_rad: Vec<f64>,
     /// Pelvis position and orientation `[w, x, y, z]`, world frame.
     world_p_pelvis_m: [f64; 3],
     world_q_pelvis: [f64; 4],
@@ -88,7 +90,7 @@ struct Gait {
     world_p_sole_ref_m: [f64; 6],
     world_p_pelvis_ref_m: [f64; 3],
     /// Diagonal of W_e.
-    w_e: [f64; 12],
+    w_e: [f64; crate::gait::W_E_LEN],
     zmp_world_m: [f64; 2],
     com_world_m: [f64; 3],
 }
@@ -232,7 +234,7 @@ pub fn write_scenario_mcap(
         file.write(0, t, t, &json(&telemetry(tick, r))?)?;
         let targets = Targets {
             tick,
-            q_target_rad: r.q_target_rad,
+            q_target_rad: r.q_target_rad.clone(),
             fault_flags: r.faults.0,
             solve_path_name: format!("{:?}", r.path),
         };
@@ -240,7 +242,7 @@ pub fn write_scenario_mcap(
         let measured = sim_ns(r.time_s + run.period_s);
         let sensors = Sensors {
             tick,
-            q_rad: r.q_rad,
+            q_rad: r.q_rad.clone(),
             world_p_pelvis_m: r.pelvis_m,
             world_q_pelvis: r.pelvis_quat,
             world_p_sole_m: flat(&r.sole_m),

@@ -14,7 +14,8 @@ pub fn csv_text(run: &ScenarioRun) -> String {
     let mut head: Vec<String> = ["time_s", "step", "support", "swing_leg"]
         .map(String::from)
         .to_vec();
-    head.extend((0..12).map(|i| format!("q{i}_rad")));
+    let n_joints = run.records.first().map_or(0, |r| r.q_rad.len());
+    head.extend((0..n_joints).map(|i| format!("q{i}_rad")));
     for who in ["left_ref", "right_ref", "left", "right", "hip_ref", "hip"] {
         head.extend(["x", "y", "z"].map(|a| format!("{who}_{a}_m")));
     }
@@ -23,7 +24,7 @@ pub fn csv_text(run: &ScenarioRun) -> String {
     head.extend(run.row_names.iter().map(|n| format!("d_{n}_at_input_q_m")));
     head.extend(run.row_names.iter().map(|n| format!("d_{n}_at_row_q_m")));
     head.extend(["rows_in_qp", "rows_active"].map(String::from));
-    head.extend((0..12).map(|i| format!("w_e{i}")));
+    head.extend((0..crate::gait::W_E_LEN).map(|i| format!("w_e{i}")));
     head.extend(
         [
             "solver_path",

@@ -14,9 +14,10 @@ pub struct TickRecord {
     /// 0 double, 1 left, 2 right.
     pub support: u8,
     pub swing_leg: Option<usize>,
-    pub q_rad: [f64; 12],
+    /// The plant's joint angles (rad), the robot's n joints.
+    pub q_rad: Vec<f64>,
     /// The tick's joint targets q* (rad); `q_rad` is the plant after tracking them.
-    pub q_target_rad: [f64; 12],
+    pub q_target_rad: Vec<f64>,
     /// Planned sole positions [left, right] and measured ones (plant).
     pub sole_ref_m: [[f64; 3]; 2],
     pub sole_m: [[f64; 3]; 2],
@@ -34,7 +35,7 @@ pub struct TickRecord {
     pub row_distance_at_row_q_m: Vec<Option<f64>>,
     pub row_in_qp: Vec<bool>,
     pub row_active: Vec<bool>,
-    pub w_e: [f64; 12],
+    pub w_e: [f64; crate::gait::W_E_LEN],
     pub path: SolvePath,
     pub status: QpStatus,
     pub iterations: u32,

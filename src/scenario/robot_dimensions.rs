@@ -8,7 +8,7 @@ use crate::collision::VolumeShape;
 use crate::control::ControllerModel;
 use crate::gait::scaling::{scale_scenario, BodyDimensions};
 use crate::gait::{validate, FootRectangle, ScenarioSpec};
-use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace, LEG_JOINTS};
+use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace};
 
 /// The robot's legs, stance and foot, measured on its kinematic model.
 pub fn body_dimensions(model: &ControllerModel) -> Result<BodyDimensions, String> {
@@ -16,7 +16,7 @@ pub fn body_dimensions(model: &ControllerModel) -> Result<BodyDimensions, String
     let mut ws = KinematicsWorkspace::new(robot);
     forward_kinematics(robot, &mut ws, &JointVector::zeros());
     let straight_m = [0, 1].map(|leg| {
-        let hip = ws.joint_origin_pelvis(leg * LEG_JOINTS);
+        let hip = ws.joint_origin_pelvis(robot.leg_joints(leg).start);
         hip.z - ws.pelvis_T_sole(leg).translation.vector.z
     });
     forward_kinematics(robot, &mut ws, &model.stance_rad);

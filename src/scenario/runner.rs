@@ -281,6 +281,7 @@ fn record(
     let soles = [plant.world_t_sole(0), plant.world_t_sole(1)];
     let r = &out.report;
     let q = plant.q_rad();
+    let n_joints = model.robot.n_joints();
     TickRecord {
         time_s: sample.time_s,
         step_index: sample.step_index,
@@ -290,8 +291,8 @@ fn record(
             Support::Right => 2,
         },
         swing_leg: sample.swing_leg,
-        q_rad: std::array::from_fn(|i| q[i]),
-        q_target_rad: std::array::from_fn(|i| out.q_target_rad[i]),
+        q_rad: q.iter().take(n_joints).copied().collect(),
+        q_target_rad: out.q_target_rad.iter().take(n_joints).copied().collect(),
         sole_ref_m: [0, 1].map(|l| v3(&sample.world_T_sole_des[l].translation.vector)),
         sole_m: [0, 1].map(|l| v3(&soles[l].translation.vector)),
         pelvis_ref_m: v3(&sample.world_T_pelvis.translation.vector),

@@ -483,7 +483,14 @@ impl ControlService {
             .filter(|_| self.out.has_target);
         self.targets_publish_ns = 0;
         if let Some(stamp) = stamp {
-            targets_from_output(&self.out, timing.tick, stamp.sequence, &mut self.targets);
+            let n_joints = self.model.robot.n_joints();
+            targets_from_output(
+                &self.out,
+                n_joints,
+                timing.tick,
+                stamp.sequence,
+                &mut self.targets,
+            );
             self.targets_publish_ns =
                 self.targets_port
                     .send(self.epoch, timing.wake_ns, &mut self.targets);
@@ -556,7 +563,7 @@ impl ControlService {
         }
         t.active_collision_rows = active;
         t.present_collision_rows = present;
-        let bits = |b: &[bool; 12]| {
+        let bits = |b: &[bool; crate::model::MAX_JOINTS]| {
             b.iter()
                 .enumerate()
                 .fold(0u16, |acc, (i, x)| acc | (u16::from(*x) << i))

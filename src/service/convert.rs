@@ -5,7 +5,7 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 use crate::control::{GaitInput, ObstacleBox, ObstacleSet, TickOutput};
 use crate::gait::{GaitSample, Support};
-use crate::model::{JointVector, N_JOINTS};
+use crate::model::JointVector;
 use crate::msg::{self, GaitReferenceV1, JointTargetsV1, LandingUpdateV1, ObstaclesV1};
 use crate::qp::tasks::Twist;
 use crate::qp::{QpStatus, SolvePath};
@@ -104,10 +104,12 @@ pub fn obstacle_set_from_msg(m: &ObstaclesV1, out: &mut ObstacleSet) {
     }
 }
 
-/// Joint angles of a validated snapshot (the first 12 joints).
+/// Joint angles of a validated snapshot (its `joint_count` joints, the model's n;
+/// the rest of the vector zero).
 pub fn joints_from_snapshot(m: &msg::SensorSnapshotV2, out: &mut JointVector) {
-    for (dst, src) in out.iter_mut().zip(m.q_rad.iter()).take(N_JOINTS) {
-        *dst = *src;
+    let n = m.joint_count as usize;
+    for (j, (dst, src)) in out.iter_mut().zip(m.q_rad.iter()).enumerate() {
+        *dst = if j < n { *src } else { 0.0 };
     }
 }
 
@@ -143,12 +145,22 @@ pub fn wire_solver_status(status: QpStatus, ran: bool) -> u8 {
     s.as_u8()
 }
 
-/// The tick's output as joint targets (header left to the publisher).
-pub fn targets_from_output(o: &TickOutput, tick: u64, sensor_seq: u64, out: &mut JointTargetsV1) {
-    out.joint_count = N_JOINTS as u32;
-    for i in 0..N_JOINTS {
-        out.q_target_rad[i] = o.q_target_rad[i];
-        out.qdot_target_rad_s[i] = o.qdot_rad_s[i];
+/// The tick's output as joint targets for a robot of `n_joints` joints (header
+/// left to the publisher); the unused entries are zero.
+pub fn targets_from_output(
+    o: &TickOutput,
+    n_joints: usize,
+    tick: u64,
+    sensor_seq: u64,
+    out: &mut JointTargetsV1,
+) {
+    let n = n_joints.min(out.q_target_rad.len());
+    out.joint_count = n as u32;
+    let (q, qdot) = (&mut out.q_target_rad, &mut out.qdot_target_rad_s);
+    for (i, (q, qdot)) in q.iter_mut().zip(qdot.iter_mut()).enumerate() {
+        let used = i < n;
+        *q = if used { o.q_target_rad[i] } else { 0.0 };
+        *qdot = if used { o.qdot_rad_s[i] } else { 0.0 };
     }
     out.fault_flags = o.report.faults.0;
     let held = o.report.faults.contains(crate::control::FaultFlags::HOLD);

@@ -12,7 +12,6 @@ use nalgebra::Isometry3;
 use super::error::ServiceError;
 use crate::control::ControllerModel;
 use crate::ipc::{self, IpcNode};
-use crate::model::N_JOINTS;
 use crate::msg::{
     self, fresh_publisher_epoch, GaitReferenceV1, JointTargetsV1, MessageHeader, SensorSnapshotV2,
 };
@@ -83,6 +82,7 @@ pub fn run_fake_hw(
     );
     let mut previous = SensorSnapshotV2::zeroed();
     let mut target_q = model.stance_rad;
+    let n_joints = robot.n_joints();
     let mut target_seq = crate::control::SequenceRule::new(super::MAX_SEQUENCE_JUMP);
     let mut rng = seeded(options.seed);
     let epoch = fresh_publisher_epoch();
@@ -102,7 +102,8 @@ pub fn run_fake_hw(
             {
                 Ok(true) => {
                     summary.targets_received += 1;
-                    for (i, q) in targets.q_target_rad.iter().take(N_JOINTS).enumerate() {
+                    // Validated: joint_count is the robot's n.
+                    for (i, q) in targets.q_target_rad.iter().take(n_joints).enumerate() {
                         target_q[i] = *q;
                     }
                 }
@@ -130,8 +131,8 @@ pub fn run_fake_hw(
         if options.jitter_ns > 0 {
             rt::sleep_until_ns(timing.wake_ns + rng.random_range(0..options.jitter_ns));
         }
-        snapshot.joint_count = N_JOINTS as u32;
-        for i in 0..N_JOINTS {
+        snapshot.joint_count = n_joints as u32;
+        for i in 0..n_joints {
             snapshot.q_rad[i] = plant.q_rad()[i];
             snapshot.qdot_rad_s[i] = plant.qdot_rad_s()[i];
         }

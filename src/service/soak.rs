@@ -27,7 +27,7 @@ use crate::control::{
     SupervisorInputs, TickOutput, TickWorkspace,
 };
 use crate::gait::{load_scenario_named, scenarios_dir, GaitGenerator, GaitSample, ScenarioSpec};
-use crate::model::{JointVector, N_JOINTS};
+use crate::model::JointVector;
 use crate::msg::{self, GaitReferenceV1, MessageHeader, ObstaclesV1, SensorSnapshotV2};
 use crate::qp::SolvePath;
 use crate::sim::corrupt::{
@@ -260,8 +260,8 @@ pub fn run_soak(loaded: &LoadedConfig, options: &SoakOptions) -> Result<SoakRepo
         sensor = SensorSnapshotV2::default();
         gait = GaitReferenceV1::default();
         sensor.header = header;
-        sensor.joint_count = N_JOINTS as u32;
-        for j in 0..N_JOINTS {
+        sensor.joint_count = model.robot.n_joints() as u32;
+        for j in 0..model.robot.n_joints() {
             sensor.q_rad[j] = plant.q_rad()[j];
             sensor.qdot_rad_s[j] = plant.qdot_rad_s()[j];
         }
@@ -367,7 +367,7 @@ pub fn run_soak(loaded: &LoadedConfig, options: &SoakOptions) -> Result<SoakRepo
             report.largest_target_step_rad = report.largest_target_step_rad.max((t - last).amax());
         }
         if let Some(used) = ws.last_q_used() {
-            for j in 0..N_JOINTS {
+            for j in 0..model.robot.n_joints() {
                 let limit = model.velocity_limit_rad_s[j] * model.period_s;
                 report.largest_target_offset_ratio = report
                     .largest_target_offset_ratio

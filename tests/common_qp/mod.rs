@@ -27,7 +27,7 @@
 use sidestep::qp::solver::{kkt_residuals, max_violation};
 use sidestep::qp::{
     QpOutcome, QpProblem, QpSolver, QpStatus, RelaxedWeights, SolvePath, SolverBackend,
-    SolverSettings, VarMatrix, VarVector, N_VARS,
+    SolverSettings, VarMatrix, VarVector,
 };
 
 /// Clarabel-only settings at `tolerance`.
@@ -60,11 +60,11 @@ impl Bench {
         &self.x
     }
 
-    pub fn new(n_rows: usize, settings: &SolverSettings) -> Self {
+    pub fn new(n_vars: usize, n_rows: usize, settings: &SolverSettings) -> Self {
         Self {
-            under_test: QpSolver::new(n_rows, settings).expect("setup"),
-            loose: QpSolver::new(n_rows, &clarabel_settings(1e-10)).expect("setup"),
-            tight: QpSolver::new(n_rows, &clarabel_settings(1e-12)).expect("setup"),
+            under_test: QpSolver::new(n_vars, n_rows, settings).expect("setup"),
+            loose: QpSolver::new(n_vars, n_rows, &clarabel_settings(1e-10)).expect("setup"),
+            tight: QpSolver::new(n_vars, n_rows, &clarabel_settings(1e-12)).expect("setup"),
             p_sym: VarMatrix::zeros(),
             x: VarVector::zeros(),
             x_loose: VarVector::zeros(),
@@ -188,6 +188,12 @@ fn rounding(f: f64) -> f64 {
     1e-13 * (1.0 + f.abs())
 }
 
+/// λ_min of P over the problem's n variables (the padding past n is zero).
+fn smallest_eigenvalue(p_sym: &VarMatrix, problem: &QpProblem) -> f64 {
+    let n = problem.n_vars();
+    p_sym.view((0, 0), (n, n)).into_owned().symmetric_eigenvalues().min()
+}
+
 fn objective(p_sym: &VarMatrix, problem: &QpProblem, x: &VarVector) -> f64 {
     0.5 * x.dot(&(p_sym * x)) + problem.gradient.dot(x)
 }
@@ -203,10 +209,10 @@ fn lagrangian(
 ) -> f64 {
     let mut l = objective(p_sym, problem, x);
     for (i, li) in lambda.iter().enumerate() {
-        let ci: f64 = (0..N_VARS).map(|j| problem.rows[(i, j)] * x[j]).sum();
+        let ci: f64 = (0..problem.n_vars()).map(|j| problem.rows[(i, j)] * x[j]).sum();
         l -= li * (ci - problem.rows_rhs[i]);
     }
-    for j in 0..N_VARS {
+    for j in 0..problem.n_vars() {
         l -= mu_lower[j] * (x[j] - problem.lower[j]) + mu_upper[j] * (problem.upper[j] - x[j]);
     }
     l
@@ -221,7 +227,7 @@ fn relaxed_objective(
 ) -> f64 {
     let mut f = objective(p_sym, problem, x);
     for i in 0..problem.n_rows() {
-        let ci: f64 = (0..N_VARS).map(|j| problem.rows[(i, j)] * x[j]).sum();
+        let ci: f64 = (0..problem.n_vars()).map(|j| problem.rows[(i, j)] * x[j]).sum();
         let s = (problem.rows_rhs[i] - ci).max(0.0);
         f += w.l1 * s + 0.5 * w.quadratic * s * s;
     }
@@ -266,7 +272,7 @@ pub fn check(
                 loose.status, tight.status
             ));
         }
-        for j in 0..N_VARS {
+        for j in 0..problem.n_vars() {
             if !(x[j] >= problem.lower[j] && x[j] <= problem.upper[j]) {
                 return Err(format!("relaxed x[{j}] = {} outside its bounds", x[j]));
             }
@@ -297,7 +303,7 @@ pub fn check(
         if d > 1e-6 {
             // Strong convexity of the relaxed objective in x (μ = λ_min(P)) and
             // optimality of ours bound how far Clarabel's can be, up to its own excess.
-            let mu = p_sym.symmetric_eigenvalues().min();
+            let mu = smallest_eigenvalue(&p_sym, problem);
             let bound = (2.0 * ((f_ref - f).max(0.0) + rounding(f)) / mu).sqrt();
             if !(mu > 0.0 && d <= bound * (1.0 + 1e-6) + 1e-12) {
                 return Err(format!(
@@ -344,7 +350,7 @@ pub fn check(
     }
     let d = (x - x_ref).amax();
     if d > 1e-6 {
-        let mu = p_sym.symmetric_eigenvalues().min();
+        let mu = smallest_eigenvalue(&p_sym, problem);
         let l_ref = lagrangian(
             &p_sym,
             problem,
@@ -363,12 +369,12 @@ pub fn check(
     }
     let tight_rows = (0..problem.n_rows())
         .filter(|&i| {
-            let ci: f64 = (0..N_VARS).map(|j| problem.rows[(i, j)] * x[j]).sum();
+            let ci: f64 = (0..problem.n_vars()).map(|j| problem.rows[(i, j)] * x[j]).sum();
             problem.rows.row(i).iter().any(|v| *v != 0.0)
                 && (ci - problem.rows_rhs[i]).abs() <= 1e-9
         })
         .count();
-    tally.degenerate_vertices += u64::from(tight_rows > N_VARS);
+    tally.degenerate_vertices += u64::from(tight_rows > problem.n_vars());
     tally.worst_violation = tally.worst_violation.max(violation);
     tally.worst_stationarity = tally.worst_stationarity.max(r.stationarity);
     tally.worst_objective_excess = tally.worst_objective_excess.max(excess);

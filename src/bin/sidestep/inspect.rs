@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::{ControllerModel, PARTS};
-use sidestep::model::{forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace};
+use sidestep::model::{
+    forward_kinematics, leg_manipulability, sole_jacobians, JointVector, KinematicsWorkspace,
+};
 
 use crate::volume_table::volume_table;
 
@@ -92,8 +94,7 @@ fn print_chains(loaded: &sidestep::config::LoadedConfig, model: &ControllerModel
     let base = robot.link_name(sidestep::model::LinkId(0));
     for (leg, spec) in loaded.config.robot.legs.iter().enumerate().take(2) {
         println!("\n{} leg chain: {base}", spec.name);
-        for (j, name) in spec.joints.iter().enumerate() {
-            let index = leg * sidestep::model::LEG_JOINTS + j;
+        for (index, name) in robot.leg_joints(leg).zip(&spec.joints) {
             let axis = robot.joint_axis(index).unwrap_or_default();
             println!(
                 "  -> {name} (axis {:+.3} {:+.3} {:+.3})",
@@ -121,16 +122,22 @@ fn print_chains(loaded: &sidestep::config::LoadedConfig, model: &ControllerModel
 }
 
 pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), String> {
-    if q.len() != 12 {
-        return Err(format!("--q needs 12 joint angles (rad), got {}", q.len()));
+    let path = config.unwrap_or_else(default_config_path);
+    let loaded = load_controller_config(&path).map_err(|e| e.to_string())?;
+    let robot = &loaded.model;
+    let n = robot.n_joints();
+    if q.len() != n {
+        return Err(format!(
+            "--q needs {n} joint angles (rad) for {}, got {}",
+            path.display(),
+            q.len()
+        ));
     }
     if let Some(i) = q.iter().position(|v| !v.is_finite()) {
         return Err(format!("--q[{i}] is not finite"));
     }
-    let path = config.unwrap_or_else(default_config_path);
-    let loaded = load_controller_config(&path).map_err(|e| e.to_string())?;
-    let robot = &loaded.model;
-    let qv = JointVector::from_column_slice(q);
+    let mut qv = JointVector::zeros();
+    qv.rows_mut(0, n).copy_from_slice(q);
     let mut ws = KinematicsWorkspace::new(robot);
     forward_kinematics(robot, &mut ws, &qv);
     sole_jacobians(robot, &mut ws);
@@ -138,7 +145,7 @@ pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), 
     for leg in 0..2 {
         let pose = ws.pelvis_T_sole(leg);
         let jac = ws.sole_jacobian(leg);
-        let m = (jac * jac.transpose()).determinant().max(0.0).sqrt();
+        let m = leg_manipulability(&ws, leg);
         let r = pose.rotation.to_rotation_matrix();
         let rows = |n: usize, f: &dyn Fn(usize, usize) -> f64, c: usize| -> Vec<Vec<f64>> {
             (0..n).map(|i| (0..c).map(|j| f(i, j)).collect()).collect()
@@ -147,7 +154,7 @@ pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), 
             "leg": robot.leg_name(leg),
             "position_m": pose.translation.vector.as_slice(),
             "rotation": rows(3, &|i, j| r[(i, j)], 3),
-            "jacobian": rows(6, &|i, j| jac[(i, j)], 12),
+            "jacobian": rows(6, &|i, j| jac[(i, j)], n),
             "manipulability": m,
         }));
     }
@@ -167,7 +174,7 @@ pub fn kinematics(config: Option<PathBuf>, q: &[f64], json: bool) -> Result<(), 
         for row in l["rotation"].as_array().into_iter().flatten() {
             println!("    {row}");
         }
-        println!("  jacobian 6x12 (rows vx vy vz wx wy wz)");
+        println!("  jacobian 6x{n} (rows vx vy vz wx wy wz)");
         for row in l["jacobian"].as_array().into_iter().flatten() {
             let v: Vec<String> = row
                 .as_array()

@@ -8,6 +8,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use super::{Feed, Rig};
 use crate::control::{FaultFlags as F, ObstacleBox, RejectClass, ALL_REJECT_CLASSES};
 use crate::sim::rng::{seeded, RngExt};
+use crate::model::JointVector;
 
 #[test]
 fn targets_stay_near_the_measured_pose_and_never_jump() {
@@ -17,7 +18,7 @@ fn targets_stay_near_the_measured_pose_and_never_jump() {
         *rig.model.robot.lower_limits_rad(),
         *rig.model.robot.upper_limits_rad(),
     );
-    let mut previous: Option<(nalgebra::SVector<f64, 12>, nalgebra::SVector<f64, 12>)> = None;
+    let mut previous: Option<(JointVector, JointVector)> = None;
     let (mut sensor_gap, mut gait_gap, mut obstacle_gap) = (0u32, 0u32, 0u32);
     let mut counts = [0u64; 8]; // published, holds, glitches, stale, rejects, poisons, gait holds, relaxed or infeasible
     let mut worst = [0.0f64; 2];

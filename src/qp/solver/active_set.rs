@@ -3,7 +3,7 @@
 //! Both solve paths write one of these; the warm path starts from the last
 //! accepted one. Sized once; copying and swapping never allocate.
 
-use super::problem::{VarVector, N_VARS};
+use super::problem::{VarVector, MAX_VARS};
 
 /// Which bound of a variable is active.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -22,8 +22,8 @@ pub enum BoundState {
 pub(crate) struct SolutionState {
     /// Row i holds with equality (m entries).
     pub rows: Vec<bool>,
-    /// Active bound of every variable.
-    pub bounds: [BoundState; N_VARS],
+    /// Active bound of every variable (Free past n).
+    pub bounds: [BoundState; MAX_VARS],
     /// λ, m entries, 0 for inactive rows.
     pub row_multipliers: Vec<f64>,
     /// μ_lb.
@@ -37,7 +37,7 @@ impl SolutionState {
     pub(crate) fn new(n_rows: usize) -> Self {
         Self {
             rows: vec![false; n_rows],
-            bounds: [BoundState::Free; N_VARS],
+            bounds: [BoundState::Free; MAX_VARS],
             row_multipliers: vec![0.0; n_rows],
             lower: VarVector::zeros(),
             upper: VarVector::zeros(),

@@ -4,13 +4,13 @@
 //! Rows that are disabled (all coefficients zero, c ≤ 0: always satisfied) are
 //! left out before the solve, so a tick pays only for the pairs within d_i; the
 //! others keep their slot in the problem. Two solver instances: the hard QP
-//! over the 12 joint velocities, and the relaxed QP over [q̇ (12); s (k)] with a
-//! slack per live row (capacity 12 + m), so the relaxed solve allocates nothing
+//! over the n joint velocities, and the relaxed QP over [q̇ (n); s (k)] with a
+//! slack per live row (capacity n + m), so the relaxed solve allocates nothing
 //! either. No allocation after `new`, no panic.
 
 use super::active_set::{BoundState, SolutionState};
 use super::dual::{ConstraintView, DualActiveSet, DualResult, DualSettings, DualStatus, Kind};
-use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+use super::problem::{QpProblem, VarMatrix, VarVector, MAX_VARS};
 use super::relaxed::RelaxedWeights;
 
 /// The hard and relaxed instances and the live-row buffers.
@@ -21,8 +21,10 @@ pub(crate) struct ActiveSetBackend {
     live: Vec<usize>,
     /// Per problem row: the OR of its coefficients' bits, sign dropped.
     nonzero: Vec<u64>,
-    /// Live rows' coefficients, row-major (k × 12).
+    /// Live rows' coefficients, row-major (k × n).
     coeffs: Vec<f64>,
+    /// Variables n of the problems this backend solves.
+    n: usize,
     /// Live rows' right-hand sides.
     rhs: Vec<f64>,
     n_live: usize,
@@ -31,17 +33,20 @@ pub(crate) struct ActiveSetBackend {
 }
 
 impl ActiveSetBackend {
-    /// Buffers for `n_rows` rows. Setup code: allocates.
-    pub(crate) fn new(n_rows: usize) -> Self {
+    /// Buffers for `n_vars` variables (clamped to the capacity) and `n_rows`
+    /// rows. Setup code: allocates.
+    pub(crate) fn new(n_vars: usize, n_rows: usize) -> Self {
+        let n = n_vars.clamp(1, MAX_VARS);
         Self {
-            hard: DualActiveSet::new(N_VARS, n_rows + 2 * N_VARS),
-            relaxed: DualActiveSet::new(N_VARS + n_rows, 2 * n_rows + 2 * N_VARS),
+            hard: DualActiveSet::new(n, n_rows + 2 * n),
+            relaxed: DualActiveSet::new(n + n_rows, 2 * n_rows + 2 * n),
             live: vec![0; n_rows],
             nonzero: vec![0; n_rows],
-            coeffs: vec![0.0; n_rows * N_VARS],
+            coeffs: vec![0.0; n_rows * n],
+            n,
             rhs: vec![0.0; n_rows],
             n_live: 0,
-            warm: Vec::with_capacity(2 * n_rows + 2 * N_VARS),
+            warm: Vec::with_capacity(2 * n_rows + 2 * n),
         }
     }
 
@@ -60,7 +65,8 @@ impl ActiveSetBackend {
         nonzero.fill(0);
         let data = problem.rows.as_slice();
         let stride = problem.rows.nrows();
-        for j in 0..N_VARS {
+        let n = self.n;
+        for j in 0..n {
             let Some(column) = data.get(j * stride..j * stride + m) else {
                 break;
             };
@@ -75,8 +81,8 @@ impl ActiveSetBackend {
             }
             self.live[k] = i;
             self.rhs[k] = *c;
-            for j in 0..N_VARS {
-                self.coeffs[k * N_VARS + j] = data.get(j * stride + i).copied().unwrap_or(0.0);
+            for j in 0..n {
+                self.coeffs[k * n + j] = data.get(j * stride + i).copied().unwrap_or(0.0);
             }
             k += 1;
         }
@@ -86,7 +92,7 @@ impl ActiveSetBackend {
     /// ‖P x + g − Σ u n‖∞ of the last hard solve over its live constraints (the
     /// other rows are disabled: zero multiplier, always satisfied).
     pub(crate) fn hard_stationarity(&mut self, problem: &QpProblem) -> f64 {
-        let view = view_of(&self.coeffs, &self.rhs, problem, self.n_live, false);
+        let view = view_of(&self.coeffs, &self.rhs, problem, (self.n, self.n_live), false);
         self.hard.stationarity(&view)
     }
 
@@ -102,14 +108,15 @@ impl ActiveSetBackend {
         state: &mut SolutionState,
     ) -> DualResult {
         self.load_rows(problem);
-        let (h, g) = self.hard.data_mut(N_VARS);
+        let n = self.n;
+        let (h, g) = self.hard.data_mut(n);
         // P's upper triangle, mirrored straight into the solver's buffer.
-        if h.len() == N_VARS * N_VARS {
-            for col in 0..N_VARS {
+        if h.len() == n * n {
+            for col in 0..n {
                 for row in 0..=col {
                     let v = problem.hessian[(row, col)];
-                    h[col * N_VARS + row] = v;
-                    h[row * N_VARS + col] = v;
+                    h[col * n + row] = v;
+                    h[row * n + col] = v;
                 }
             }
         }
@@ -117,7 +124,7 @@ impl ActiveSetBackend {
             *dst = *src;
         }
         self.warm.clear();
-        let view = view_of(&self.coeffs, &self.rhs, problem, self.n_live, false);
+        let view = view_of(&self.coeffs, &self.rhs, problem, (n, self.n_live), false);
         let live = self.live.get(..self.n_live).unwrap_or(&[]);
         push_warm_set(&view, live, start, &mut self.warm);
         let dual = self.hard.solve(&view, &self.warm, settings);
@@ -145,7 +152,8 @@ impl ActiveSetBackend {
     ) -> (DualResult, f64) {
         self.load_rows(problem);
         let k = self.n_live;
-        let n = N_VARS + k;
+        let n_x = self.n;
+        let n = n_x + k;
         let (h, g) = self.relaxed.data_mut(n);
         if h.len() != n * n || g.len() != n {
             return (
@@ -159,21 +167,21 @@ impl ActiveSetBackend {
             );
         }
         h.fill(0.0);
-        for col in 0..N_VARS {
-            for row in 0..N_VARS {
+        for col in 0..n_x {
+            for row in 0..n_x {
                 h[col * n + row] = p_sym[(row, col)];
             }
         }
-        for i in N_VARS..n {
+        for i in n_x..n {
             h[i * n + i] = weights.quadratic;
         }
-        for (dst, src) in g.iter_mut().zip(problem.gradient.iter()) {
+        for (dst, src) in g.iter_mut().zip(problem.gradient.iter()).take(n_x) {
             *dst = *src;
         }
-        for v in g.iter_mut().skip(N_VARS) {
+        for v in g.iter_mut().skip(n_x) {
             *v = weights.l1;
         }
-        let view = view_of(&self.coeffs, &self.rhs, problem, k, true);
+        let view = view_of(&self.coeffs, &self.rhs, problem, (n_x, k), true);
         // Warm set: every slack at zero (the relaxed QP then starts as the hard
         // one, and gives up rows by dropping their slack bound), plus the last
         // hard active set.
@@ -189,7 +197,7 @@ impl ActiveSetBackend {
         let mut stationarity = f64::INFINITY;
         if dual.status == DualStatus::Optimal {
             stationarity = self.relaxed.stationarity(&view);
-            for (j, (dst, src)) in x.iter_mut().zip(self.relaxed.x()).enumerate() {
+            for (j, (dst, src)) in x.iter_mut().zip(self.relaxed.x()).enumerate().take(n_x) {
                 *dst = src.clamp(problem.lower[j], problem.upper[j]);
             }
         }
@@ -205,10 +213,10 @@ fn view_of<'a>(
     coeffs: &'a [f64],
     rhs: &'a [f64],
     problem: &'a QpProblem,
-    n_rows: usize,
+    shape: (usize, usize),
     relaxed: bool,
 ) -> ConstraintView<'a> {
-    ConstraintView::new(coeffs, rhs, &problem.lower, &problem.upper, n_rows, relaxed)
+    ConstraintView::new(coeffs, rhs, &problem.lower, &problem.upper, shape, relaxed)
 }
 
 fn push_warm_set(
@@ -244,7 +252,7 @@ fn write_state(
 ) {
     state.rows.iter_mut().for_each(|a| *a = false);
     state.row_multipliers.iter_mut().for_each(|l| *l = 0.0);
-    state.bounds = [BoundState::Free; N_VARS];
+    state.bounds = [BoundState::Free; MAX_VARS];
     state.lower = VarVector::zeros();
     state.upper = VarVector::zeros();
     for (&c, &u) in solver.active().iter().zip(solver.multipliers()) {
@@ -261,11 +269,11 @@ fn write_state(
                 }
             }
             Kind::Slack(_) => {}
-            Kind::Lower(j) if j < N_VARS => {
+            Kind::Lower(j) if j < MAX_VARS => {
                 state.bounds[j] = BoundState::Lower;
                 state.lower[j] = u;
             }
-            Kind::Upper(j) if j < N_VARS => {
+            Kind::Upper(j) if j < MAX_VARS => {
                 state.bounds[j] = BoundState::Upper;
                 state.upper[j] = u;
             }

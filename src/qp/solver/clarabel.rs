@@ -16,8 +16,8 @@
 
 use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, IPSolver, SolverStatus};
 
-use super::clarabel_setup::{set_up_clarabel, ClarabelInstance, CscColumns, P_NNZ_X};
-use super::problem::{QpProblem, N_VARS};
+use super::clarabel_setup::{p_nnz_x, set_up_clarabel, ClarabelInstance, CscColumns};
+use super::problem::QpProblem;
 use super::types::{QpSetupError, SolverSettings};
 
 /// Clarabel plus the value buffers its in-place updates read.
@@ -27,17 +27,22 @@ pub(crate) struct ClarabelBackend {
 }
 
 impl ClarabelBackend {
-    /// Builds Clarabel for `n_rows` inequality rows with placeholder data
-    /// (P = I, C = 0, every constraint slack). Setup code: allocates.
-    pub(crate) fn new(n_rows: usize, settings: &SolverSettings) -> Result<Self, QpSetupError> {
-        let n_cons = n_rows + 2 * N_VARS;
-        let mut p = CscColumns::with_capacity(N_VARS, P_NNZ_X);
-        p.push_dense_upper_identity();
-        // A: column j holds rows 0..m (−C), then m + j (I), then m + 12 + j (−I).
-        let mut a = CscColumns::with_capacity(N_VARS, N_VARS * (n_rows + 2));
-        a.push_x_columns(n_rows, n_rows);
+    /// Builds Clarabel for `n_x` variables and `n_rows` inequality rows with
+    /// placeholder data (P = I, C = 0, every constraint slack). Setup code:
+    /// allocates.
+    pub(crate) fn new(
+        n_x: usize,
+        n_rows: usize,
+        settings: &SolverSettings,
+    ) -> Result<Self, QpSetupError> {
+        let n_cons = n_rows + 2 * n_x;
+        let mut p = CscColumns::with_capacity(n_x, p_nnz_x(n_x));
+        p.push_dense_upper_identity(n_x);
+        // A: column j holds rows 0..m (−C), then m + j (I), then m + n + j (−I).
+        let mut a = CscColumns::with_capacity(n_x, n_x * (n_rows + 2));
+        a.push_x_columns(n_x, n_rows, n_rows);
         let settings = clarabel_settings(settings)?;
-        let c = set_up_clarabel(n_rows, N_VARS, n_cons, p, a, settings)?;
+        let c = set_up_clarabel(n_rows, (n_x, n_x), n_cons, p, a, settings)?;
         Ok(Self { c, n_rows })
     }
 
@@ -59,12 +64,12 @@ impl ClarabelBackend {
         )
     }
 
-    /// Primal solution of the last solve (12).
+    /// Primal solution of the last solve (n).
     pub(crate) fn x(&self) -> &[f64] {
         &self.c.solver.solution.x
     }
 
-    /// Duals of the last solve, `[λ (m); μ_ub (12); μ_lb (12)]`.
+    /// Duals of the last solve, `[λ (m); μ_ub (n); μ_lb (n)]`.
     pub(crate) fn z(&self) -> &[f64] {
         &self.c.solver.solution.z
     }

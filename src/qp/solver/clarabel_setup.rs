@@ -5,11 +5,13 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
 
-use super::problem::{QpProblem, N_VARS};
+use super::problem::QpProblem;
 use super::types::QpSetupError;
 
-/// Stored entries of P's dense upper triangle over x.
-pub(crate) const P_NNZ_X: usize = N_VARS * (N_VARS + 1) / 2;
+/// Stored entries of P's dense upper triangle over `n_x` variables x.
+pub(crate) const fn p_nnz_x(n_x: usize) -> usize {
+    n_x * (n_x + 1) / 2
+}
 
 /// A compressed-sparse-column matrix being filled column by column.
 pub(crate) struct CscColumns {
@@ -41,10 +43,10 @@ impl CscColumns {
         self.colptr.push(self.rowval.len());
     }
 
-    /// The 12 columns of x's dense upper triangle (column j holds rows 0..=j),
+    /// The `n_x` columns of x's dense upper triangle (column j holds rows 0..=j),
     /// holding the identity as placeholder.
-    pub fn push_dense_upper_identity(&mut self) {
-        for j in 0..N_VARS {
+    pub fn push_dense_upper_identity(&mut self, n_x: usize) {
+        for j in 0..n_x {
             for i in 0..=j {
                 self.push(i, if i == j { 1.0 } else { 0.0 });
             }
@@ -54,15 +56,15 @@ impl CscColumns {
 }
 
 impl CscColumns {
-    /// The 12 columns of x in A: the `n_rows` rows of −C (zero placeholders),
-    /// then +1 at `bounds_at + j` (x ≤ ub) and −1 at `bounds_at + 12 + j` (x ≥ lb).
-    pub fn push_x_columns(&mut self, n_rows: usize, bounds_at: usize) {
-        for j in 0..N_VARS {
+    /// The `n_x` columns of x in A: the `n_rows` rows of −C (zero placeholders),
+    /// then +1 at `bounds_at + j` (x ≤ ub) and −1 at `bounds_at + n_x + j` (x ≥ lb).
+    pub fn push_x_columns(&mut self, n_x: usize, n_rows: usize, bounds_at: usize) {
+        for j in 0..n_x {
             for i in 0..n_rows {
                 self.push(i, 0.0);
             }
             self.push(bounds_at + j, 1.0);
-            self.push(bounds_at + N_VARS + j, -1.0);
+            self.push(bounds_at + n_x + j, -1.0);
             self.end_column();
         }
     }
@@ -75,6 +77,8 @@ pub(crate) struct ClarabelInstance {
     pub q_values: Vec<f64>,
     pub a_values: Vec<f64>,
     pub b_values: Vec<f64>,
+    /// Variables x of the tick's QP (the first `n_x` of Clarabel's).
+    pub n_x: usize,
 }
 
 impl ClarabelInstance {
@@ -89,13 +93,14 @@ impl ClarabelInstance {
 
     /// Copies the hard QP's data over x into the value buffers, in the layout
     /// both instances share: the Hessian's dense upper triangle into P's first
-    /// [`P_NNZ_X`] values, the gradient into q's first 12, −C into the first
+    /// [`p_nnz_x`] values, the gradient into q's first n_x, −C into the first
     /// `n_rows` entries of each of x's A columns (`n_rows + 2` entries each, see
     /// [`CscColumns::push_x_columns`]), −c into b's first `n_rows`, and
     /// `[ub; −lb]` into b from `bounds_at`. The caller has checked the shapes.
     pub fn load_x_part(&mut self, problem: &QpProblem, n_rows: usize, bounds_at: usize) {
+        let n_x = self.n_x;
         let mut k = 0;
-        for j in 0..N_VARS {
+        for j in 0..n_x {
             for i in 0..=j {
                 if let Some(v) = self.p_values.get_mut(k) {
                     *v = problem.hessian[(i, j)];
@@ -103,10 +108,10 @@ impl ClarabelInstance {
                 k += 1;
             }
         }
-        for (dst, src) in self.q_values.iter_mut().zip(problem.gradient.iter()) {
+        for (dst, src) in self.q_values.iter_mut().zip(problem.gradient.iter()).take(n_x) {
             *dst = *src;
         }
-        let x_columns = self.a_values.chunks_exact_mut(n_rows + 2).take(N_VARS);
+        let x_columns = self.a_values.chunks_exact_mut(n_rows + 2).take(n_x);
         for (j, column) in x_columns.enumerate() {
             for (dst, src) in column.iter_mut().zip(problem.rows.column(j).iter()) {
                 *dst = -*src;
@@ -116,22 +121,23 @@ impl ClarabelInstance {
             *dst = -*src;
         }
         let (_, bound_part) = self.b_values.split_at_mut(bounds_at);
-        let (upper_part, lower_part) = bound_part.split_at_mut(N_VARS);
+        let (upper_part, lower_part) = bound_part.split_at_mut(n_x.min(bound_part.len()));
         for (dst, src) in upper_part.iter_mut().zip(problem.upper.iter()) {
             *dst = *src;
         }
-        for (dst, src) in lower_part.iter_mut().zip(problem.lower.iter()) {
+        for (dst, src) in lower_part.iter_mut().zip(problem.lower.iter()).take(n_x) {
             *dst = -*src;
         }
     }
 }
 
-/// Clarabel over `n_vars` variables and one nonnegative cone of `n_cons`
-/// entries, with placeholder data (q = 0, b = 1: every constraint slack), ready
-/// for in-place updates. `n_rows` only labels the errors.
+/// Clarabel over `n_vars` variables (the first `n_x` the tick's x) and one
+/// nonnegative cone of `n_cons` entries, with placeholder data (q = 0, b = 1:
+/// every constraint slack), ready for in-place updates. `n_rows` only labels the
+/// errors.
 pub(crate) fn set_up_clarabel(
     n_rows: usize,
-    n_vars: usize,
+    (n_x, n_vars): (usize, usize),
     n_cons: usize,
     p: CscColumns,
     a: CscColumns,
@@ -162,5 +168,6 @@ pub(crate) fn set_up_clarabel(
         q_values,
         a_values,
         b_values,
+        n_x,
     })
 }

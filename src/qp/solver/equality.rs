@@ -9,13 +9,15 @@
 //! A row whose column is (nearly) dependent on the earlier ones is left out of
 //! the working set instead of dividing by a tiny pivot, so degenerate active
 //! sets cannot produce NaN; the caller's certificate then checks that row like
-//! any inactive one. At most 12 rows fit. Never allocates, never panics.
+//! any inactive one. At most n rows fit. The variables past the problem's n
+//! are fixed at zero (the padding of the fixed-capacity storage). Never
+//! allocates, never panics.
 
 use nalgebra::Cholesky;
 
 use super::active_set::{BoundState, SolutionState};
 use super::kkt;
-use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+use super::problem::{QpProblem, VarMatrix, VarVector, MAX_VARS};
 
 /// A row whose orthogonalised column keeps less than this fraction of its norm
 /// is treated as dependent on the rows already in the working set.
@@ -26,7 +28,7 @@ pub(crate) struct EqualityQp {
     p_reduced: VarMatrix,
     q_basis: VarMatrix,
     r_factor: VarMatrix,
-    slot_rows: [usize; N_VARS],
+    slot_rows: [usize; MAX_VARS],
     slot_rhs: VarVector,
     n_slots: usize,
 }
@@ -38,7 +40,7 @@ impl EqualityQp {
             p_reduced: VarMatrix::zeros(),
             q_basis: VarMatrix::zeros(),
             r_factor: VarMatrix::zeros(),
-            slot_rows: [0; N_VARS],
+            slot_rows: [0; MAX_VARS],
             slot_rhs: VarVector::zeros(),
             n_slots: 0,
         }
@@ -57,8 +59,9 @@ impl EqualityQp {
     ) -> bool {
         // x_B for fixed variables; P̃ and g̃ (stored in self.x as w's source).
         let mut x_fixed = VarVector::zeros();
-        let mut is_fixed = [false; N_VARS];
-        for j in 0..N_VARS {
+        let mut is_fixed = [true; MAX_VARS];
+        for j in 0..problem.n_vars() {
+            is_fixed[j] = false;
             match state.bounds[j] {
                 BoundState::Free => {}
                 BoundState::Lower => (x_fixed[j], is_fixed[j]) = (problem.lower[j], true),
@@ -67,7 +70,7 @@ impl EqualityQp {
         }
         let mut g_reduced = problem.gradient + p_sym * x_fixed;
         self.p_reduced = *p_sym;
-        for j in 0..N_VARS {
+        for j in 0..MAX_VARS {
             if is_fixed[j] {
                 self.p_reduced.row_mut(j).fill(0.0);
                 self.p_reduced.column_mut(j).fill(0.0);
@@ -98,7 +101,7 @@ impl EqualityQp {
             }
             let mut v = VarVector::zeros();
             let mut rhs = problem.rows_rhs[i];
-            for j in 0..N_VARS {
+            for j in 0..MAX_VARS {
                 let cij = problem.rows[(i, j)];
                 if is_fixed[j] {
                     rhs -= cij * x_fixed[j];
@@ -148,7 +151,7 @@ impl EqualityQp {
             return false;
         }
         // Fixed variables sit exactly on their bound.
-        for j in 0..N_VARS {
+        for j in 0..MAX_VARS {
             x[j] = if is_fixed[j] { x_fixed[j] } else { y[j] };
         }
         true
@@ -159,7 +162,7 @@ impl EqualityQp {
     fn push_column(&mut self, mut v: VarVector) -> bool {
         let k = self.n_slots;
         let norm0 = v.norm();
-        if k >= N_VARS || !norm0.is_finite() || norm0 <= 0.0 {
+        if k >= MAX_VARS || !norm0.is_finite() || norm0 <= 0.0 {
             return false;
         }
         let mut h = VarVector::zeros();
@@ -179,7 +182,7 @@ impl EqualityQp {
         for a in 0..k {
             self.r_factor[(a, k)] = h[a];
         }
-        for a in k..N_VARS {
+        for a in k..MAX_VARS {
             self.r_factor[(a, k)] = 0.0;
         }
         self.r_factor[(k, k)] = norm;

@@ -4,7 +4,7 @@
 //! Used to certify the warm path, to check Clarabel's reduced-accuracy answers,
 //! and by the tests. Pure arithmetic on caller storage: no allocation, no panic.
 
-use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+use super::problem::{QpProblem, VarMatrix, VarVector};
 
 /// Residuals of one candidate (x, λ, μ_lb, μ_ub).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -33,7 +33,7 @@ pub struct KktPoint<'a> {
 }
 
 /// Writes the stationarity residual `P x + g − Cᵀλ − μ_lb + μ_ub` of `point` into
-/// `out`; `p_sym` is the symmetric Hessian.
+/// `out`; `p_sym` is the symmetric Hessian. Entries past the problem's n are zero.
 pub fn stationarity_to(
     problem: &QpProblem,
     p_sym: &VarMatrix,
@@ -57,6 +57,9 @@ pub fn stationarity_to(
             .map(|(c, l)| c * l)
             .sum();
         *o -= ct_lambda;
+    }
+    for o in out.iter_mut().skip(problem.n_vars()) {
+        *o = 0.0;
     }
 }
 
@@ -83,7 +86,7 @@ pub fn kkt_residuals(problem: &QpProblem, p_sym: &VarMatrix, point: &KktPoint<'_
         let lambda = row_multipliers.get(i).copied().unwrap_or(0.0);
         note(row_dot(problem, i, x) - problem.rows_rhs[i], lambda);
     }
-    for j in 0..N_VARS {
+    for j in 0..problem.n_vars() {
         note(x[j] - problem.lower[j], lower_multipliers[j]);
         note(problem.upper[j] - x[j], upper_multipliers[j]);
     }
@@ -96,7 +99,7 @@ pub fn max_violation(problem: &QpProblem, x: &VarVector) -> f64 {
     for i in 0..n_checked_rows(problem) {
         worst = worst.max(problem.rows_rhs[i] - row_dot(problem, i, x));
     }
-    for j in 0..N_VARS {
+    for j in 0..problem.n_vars() {
         worst = worst
             .max(problem.lower[j] - x[j])
             .max(x[j] - problem.upper[j]);

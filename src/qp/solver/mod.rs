@@ -8,7 +8,7 @@
 //! says why.
 
 // Hot path: no unwrap/expect/panic. Indexing is not denied: every index is a
-// loop counter bounded by N_VARS on a fixed-size matrix, or by the row count
+// loop counter bounded by n ≤ MAX_VARS on a fixed-size matrix, or by the row count
 // checked against the problem's shape before use.
 #![cfg_attr(
     not(test),
@@ -36,7 +36,7 @@ use ::clarabel::solver::SolverStatus;
 
 pub use active_set::BoundState;
 pub use kkt::{kkt_residuals, max_violation, KktPoint, KktResiduals};
-pub use problem::{QpProblem, VarMatrix, VarVector, DISABLED_ROW_RHS, N_VARS};
+pub use problem::{QpProblem, VarMatrix, VarVector, DISABLED_ROW_RHS, MAX_VARS};
 pub use relaxed::RelaxedWeights;
 pub use types::{
     QpOutcome, QpSetupError, QpStatus, SolvePath, SolverBackend, SolverSettings,
@@ -64,6 +64,7 @@ pub struct QpSolver {
     candidate: SolutionState,
     fallbacks: FallbackCounts,
     settings: SolverSettings,
+    n_vars: usize,
     n_rows: usize,
     p_sym: VarMatrix,
     candidate_rows: Vec<f64>,
@@ -72,9 +73,17 @@ pub struct QpSolver {
 }
 
 impl QpSolver {
-    /// Sets up Clarabel for `n_rows` inequality rows and sizes every buffer.
-    /// Setup code: allocates; refuses invalid settings.
-    pub fn new(n_rows: usize, settings: &SolverSettings) -> Result<Self, QpSetupError> {
+    /// Sets up Clarabel for `n_vars` variables (1..=[`MAX_VARS`]) and `n_rows`
+    /// inequality rows and sizes every buffer. Setup code: allocates; refuses
+    /// invalid settings and sizes.
+    pub fn new(
+        n_vars: usize,
+        n_rows: usize,
+        settings: &SolverSettings,
+    ) -> Result<Self, QpSetupError> {
+        if !(1..=MAX_VARS).contains(&n_vars) {
+            return Err(QpSetupError::Variables { n_vars });
+        }
         QpSetupError::non_negative("warm_tol_stationarity", settings.warm_tol_stationarity)?;
         QpSetupError::non_negative("warm_tol_feasibility", settings.warm_tol_feasibility)?;
         QpSetupError::positive("relaxed_weight_l1", settings.relaxed_weight_l1)?;
@@ -88,18 +97,24 @@ impl QpSolver {
             settings.active_set_tol_feasibility,
         )?;
         Ok(Self {
-            clarabel: ClarabelBackend::new(n_rows, settings)?,
-            relaxed_clarabel: ClarabelRelaxed::new(n_rows, settings)?,
-            active_set: ActiveSetBackend::new(n_rows),
+            clarabel: ClarabelBackend::new(n_vars, n_rows, settings)?,
+            relaxed_clarabel: ClarabelRelaxed::new(n_vars, n_rows, settings)?,
+            active_set: ActiveSetBackend::new(n_vars, n_rows),
             candidate: SolutionState::new(n_rows),
             fallbacks: FallbackCounts::default(),
             settings: settings.clone(),
+            n_vars,
             n_rows,
             p_sym: VarMatrix::identity(),
             candidate_rows: vec![0.0; n_rows],
             accepted: SolutionState::new(n_rows),
             warm: WarmStart::new(n_rows),
         })
+    }
+
+    /// Number of variables n this solver was built for.
+    pub fn n_vars(&self) -> usize {
+        self.n_vars
     }
 
     /// Number of inequality rows m this solver was built for.
@@ -112,12 +127,12 @@ impl QpSolver {
     /// (Solved, or AlmostSolved after the residual check), or, when the hard QP
     /// is infeasible, the relaxed QP's solution (status Infeasible, path
     /// Relaxed; see `relaxed.rs`). Otherwise x is zero. Invalid data
-    /// (non-finite, lb > ub, wrong row count) gives `InvalidInput` without
+    /// (non-finite, lb > ub, wrong variable or row count) gives `InvalidInput` without
     /// calling a solver. Hot path: no allocation here (Clarabel's `solve()`
     /// makes its own), no panic.
     pub fn solve(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
         x.fill(0.0);
-        if !problem.is_valid(self.n_rows) {
+        if !problem.is_valid(self.n_vars, self.n_rows) {
             return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
         }
         let hard = self.solve_hard(problem, x);
@@ -156,7 +171,7 @@ impl QpSolver {
     /// For the differential tests; the tick reaches it through [`Self::solve`].
     pub fn solve_relaxed_only(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
         x.fill(0.0);
-        if !problem.is_valid(self.n_rows) {
+        if !problem.is_valid(self.n_vars, self.n_rows) {
             return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
         }
         self.relaxed_to(problem, x)
@@ -346,17 +361,17 @@ impl QpSolver {
             | SolverStatus::Unsolved => return failed(QpStatus::NumericalError),
         };
 
-        let m = self.n_rows;
+        let (m, n) = (self.n_rows, self.n_vars);
         let (z, s, x_c) = (self.clarabel.z(), self.clarabel.s(), self.clarabel.x());
-        if z.len() != m + 2 * N_VARS || s.len() != z.len() || x_c.len() != N_VARS {
+        if z.len() != m + 2 * n || s.len() != z.len() || x_c.len() != n {
             return failed(QpStatus::NumericalError);
         }
         let (z_rows, z_bounds) = z.split_at(m);
-        let (z_upper, z_lower) = z_bounds.split_at(N_VARS);
+        let (z_upper, z_lower) = z_bounds.split_at(n);
         let mut candidate = VarVector::zeros();
         let mut lower = VarVector::zeros();
         let mut upper = VarVector::zeros();
-        for j in 0..N_VARS {
+        for j in 0..n {
             candidate[j] = x_c.get(j).copied().unwrap_or(f64::NAN);
             lower[j] = z_lower.get(j).copied().unwrap_or(f64::NAN);
             upper[j] = z_upper.get(j).copied().unwrap_or(f64::NAN);
@@ -406,7 +421,7 @@ impl QpSolver {
             *dst = *src;
         }
         let (s_rows, s_bounds) = s.split_at(m);
-        let (s_upper, s_lower) = s_bounds.split_at(N_VARS);
+        let (s_upper, s_lower) = s_bounds.split_at(n);
         for ((active, zi), si) in accepted.rows.iter_mut().zip(z_rows).zip(s_rows) {
             *active = zi > si;
         }

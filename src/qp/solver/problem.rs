@@ -1,20 +1,28 @@
 //! The QP data the assembly stage fills every tick, sized once at start-up.
 //!
-//! `min ½ xᵀP x + gᵀx  s.t.  C x ≥ c,  lb ≤ x ≤ ub`, with x = q̇ (rad/s). The row
-//! count is fixed when the problem is made; a row that is not in use is disabled
-//! (zero coefficients, always satisfied), never removed, so the solver's sparsity
-//! pattern never changes. Nothing here allocates after `new`.
+//! `min ½ xᵀP x + gᵀx  s.t.  C x ≥ c,  lb ≤ x ≤ ub`, with x = q̇ (rad/s). The
+//! variable count n (the robot's joints) and the row count are fixed when the
+//! problem is made; a row that is not in use is disabled (zero coefficients,
+//! always satisfied), never removed, so the solver's sparsity pattern never
+//! changes. Nothing here allocates after `new`.
+//!
+//! Vectors and P have the fixed capacity [`MAX_VARS`]; the problem is the leading
+//! n entries (n × n of P, n columns of C). The entries past n are padding the
+//! assembly keeps at zero: solvers read only the leading n, and residual checks
+//! that sum over the whole capacity see zeros there.
 
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
-/// Number of QP variables: the joint velocities of both legs (6 + 6), rad/s.
-pub const N_VARS: usize = 12;
+/// Capacity of the QP variables: the joint velocities of both legs (rad/s), two
+/// legs of up to eight joints. `qp` imports nothing of the crate, so this is
+/// `model::MAX_JOINTS` restated; `control` checks at compile time that they agree.
+pub const MAX_VARS: usize = 16;
 
 /// A vector over the QP variables (joint velocities, rad/s, or their gradients).
-pub type VarVector = SVector<f64, N_VARS>;
+pub type VarVector = SVector<f64, MAX_VARS>;
 
 /// Hessian-sized matrix over the QP variables.
-pub type VarMatrix = SMatrix<f64, N_VARS, N_VARS>;
+pub type VarMatrix = SMatrix<f64, MAX_VARS, MAX_VARS>;
 
 /// Right-hand side given to a disabled row: `0·x ≥ −1` always holds with slack 1.
 pub const DISABLED_ROW_RHS: f64 = -1.0;
@@ -30,7 +38,8 @@ pub struct QpProblem {
     pub hessian: VarMatrix,
     /// g: linear term of the objective.
     pub gradient: VarVector,
-    /// C: m × 12 inequality rows (`C x ≥ c`); allocated in `new`, never resized.
+    /// C: m × capacity inequality rows (`C x ≥ c`), columns n.. zero; allocated in
+    /// `new`, never resized.
     pub rows: DMatrix<f64>,
     /// c: right-hand side of the inequality rows (m).
     pub rows_rhs: DVector<f64>,
@@ -38,24 +47,35 @@ pub struct QpProblem {
     pub lower: VarVector,
     /// ub: upper bounds on x (rad/s), finite, lb ≤ ub.
     pub upper: VarVector,
+    /// n: the variables in use (0..n); fixed at construction.
+    n_vars: usize,
 }
 
 impl QpProblem {
-    /// A problem with `n_rows` inequality rows, all disabled, P = I, g = 0 and
-    /// bounds ±1. Setup code: allocates the row storage once.
-    pub fn new(n_rows: usize) -> Self {
+    /// A problem over `n_vars` variables (clamped to [`MAX_VARS`]) with `n_rows`
+    /// inequality rows, all disabled, P = I, g = 0 and bounds ±1 over the
+    /// variables in use, zero padding. Setup code: allocates the row storage once.
+    pub fn new(n_vars: usize, n_rows: usize) -> Self {
+        let n_vars = n_vars.min(MAX_VARS);
+        let in_use = |j: usize| if j < n_vars { 1.0 } else { 0.0 };
         let mut problem = Self {
-            hessian: VarMatrix::identity(),
+            hessian: VarMatrix::from_fn(|i, j| if i == j { in_use(j) } else { 0.0 }),
             gradient: VarVector::zeros(),
-            rows: DMatrix::zeros(n_rows, N_VARS),
+            rows: DMatrix::zeros(n_rows, MAX_VARS),
             rows_rhs: DVector::zeros(n_rows),
-            lower: VarVector::from_element(-1.0),
-            upper: VarVector::from_element(1.0),
+            lower: VarVector::from_fn(|j, _| -in_use(j)),
+            upper: VarVector::from_fn(|j, _| in_use(j)),
+            n_vars,
         };
         for i in 0..n_rows {
             problem.disable_row(i);
         }
         problem
+    }
+
+    /// Number of variables n in use (fixed at construction).
+    pub fn n_vars(&self) -> usize {
+        self.n_vars
     }
 
     /// Number of inequality rows m (fixed at construction).
@@ -73,7 +93,7 @@ impl QpProblem {
         // strided loop; nalgebra's row view iterates element by element).
         let m = self.rows.nrows();
         let data = self.rows.as_mut_slice();
-        for j in 0..N_VARS {
+        for j in 0..self.n_vars {
             if let Some(v) = data.get_mut(j * m + i) {
                 *v = 0.0;
             }
@@ -84,10 +104,11 @@ impl QpProblem {
     }
 
     /// True when every entry (P's upper triangle, g, C, c, lb, ub) is finite, the
-    /// shapes match `n_rows` and lb ≤ ub. Hot-path safe.
-    pub fn is_valid(&self, n_rows: usize) -> bool {
-        if self.rows.nrows() != n_rows
-            || self.rows.ncols() != N_VARS
+    /// shapes match `n_vars` and `n_rows` and lb ≤ ub. Hot-path safe.
+    pub fn is_valid(&self, n_vars: usize, n_rows: usize) -> bool {
+        if self.n_vars != n_vars
+            || self.rows.nrows() != n_rows
+            || self.rows.ncols() != MAX_VARS
             || self.rows_rhs.len() != n_rows
         {
             return false;
@@ -101,8 +122,8 @@ impl QpProblem {
             })
         };
         let mut upper_finite = true;
-        for j in 0..N_VARS {
-            upper_finite &= all_finite(&self.hessian.as_slice()[j * N_VARS..=j * N_VARS + j]);
+        for j in 0..MAX_VARS {
+            upper_finite &= all_finite(&self.hessian.as_slice()[j * MAX_VARS..=j * MAX_VARS + j]);
         }
         upper_finite
             & all_finite(self.gradient.as_slice())
@@ -119,7 +140,7 @@ impl QpProblem {
 
     /// Writes the symmetric Hessian mirrored from P's upper triangle into `out`.
     pub fn symmetric_hessian_to(&self, out: &mut VarMatrix) {
-        for j in 0..N_VARS {
+        for j in 0..MAX_VARS {
             for i in 0..=j {
                 let v = self.hessian[(i, j)];
                 out[(i, j)] = v;

@@ -3,11 +3,13 @@
 //! Not used by the tick. A sequence drifts slowly from tick to tick (so the warm
 //! start is exercised) and jumps now and then (new targets, pairs entering or
 //! leaving the influence distance, a fresh problem):
-//! - P = AᵀA + εI with A 24 × 12 (weighted task Jacobians), ε log-uniform in
+//! - n variables (12 for the controller's COMAN-sized QPs; any 1..=16), the
+//!   first half one leg's, the rest the other's; the capacity's padding zero;
+//! - P = AᵀA + εI with A 24 × n (weighted task Jacobians), ε log-uniform in
 //!   [1e-6, 1e-2] (the Tikhonov term), g = −Aᵀb;
 //! - rows are velocity dampers `C_i x ≥ −(d − d_s)/(d_i − d_s)` with a distance
 //!   d per row; a row whose d is beyond d_i is disabled; half the rows involve
-//!   one leg only (6 nonzero coefficients);
+//!   one leg only (n/2 nonzero coefficients);
 //! - bounds lb < 0 < ub mostly, sometimes a pinned joint (lb = ub) or a joint
 //!   pushed back into its limits (0 < lb ≤ ub);
 //! - every right-hand side is clipped so that the box-clamped origin is
@@ -17,10 +19,23 @@ use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use rand::{RngExt, SeedableRng};
 use rand_xorshift::XorShiftRng;
 
-use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+use super::problem::{QpProblem, VarMatrix, VarVector, MAX_VARS};
 
 /// Rows of the task matrix A in P = AᵀA + εI.
 pub const TASK_ROWS: usize = 24;
+
+/// The task matrix over the variable capacity (columns n.. zero).
+type TaskMatrix = SMatrix<f64, TASK_ROWS, MAX_VARS>;
+
+/// εI over the first `n` variables (zero padding).
+fn tikhonov(n: usize, epsilon: f64) -> VarMatrix {
+    VarMatrix::from_fn(|i, j| if i == j && j < n { epsilon } else { 0.0 })
+}
+
+/// Whether variable `j` of `n` belongs to `leg` (the first half is leg 0's).
+fn on_leg(j: usize, n: usize, leg: usize) -> bool {
+    (j < n / 2) == (leg == 0)
+}
 
 /// Security distance d_s (m) of the generated dampers.
 const D_S_M: f64 = 0.010;
@@ -67,25 +82,45 @@ impl TestRng {
     }
 }
 
-/// A random feasible QP from `seed`: P = AᵀA + εI (A 24 × 12 dense, ε in
-/// [1e-6, 1e-1]), dense rows tight or slack at a point x0 in the box, each row
-/// left disabled with probability `disabled`.
-pub fn feasible_problem(seed: u64, n_rows: usize, disabled: f64) -> QpProblem {
+/// A random feasible QP over `n_vars` variables from `seed`: P = AᵀA + εI (A 24
+/// × n dense, ε in [1e-6, 1e-1]), dense rows tight or slack at a point x0 in the
+/// box, each row left disabled with probability `disabled`.
+pub fn feasible_problem(seed: u64, n_vars: usize, n_rows: usize, disabled: f64) -> QpProblem {
     let mut rng = TestRng::new(seed);
-    let mut problem = QpProblem::new(n_rows);
-    let a = SMatrix::<f64, TASK_ROWS, N_VARS>::from_fn(|_, _| rng.normal());
-    problem.hessian =
-        a.transpose() * a + VarMatrix::identity() * 10f64.powf(rng.uniform(-6.0, -1.0));
-    problem.gradient = VarVector::from_fn(|_, _| 3.0 * rng.normal());
-    problem.lower = VarVector::from_fn(|_, _| -rng.uniform(0.1, 2.0));
-    problem.upper = VarVector::from_fn(|_, _| rng.uniform(0.1, 2.0));
-    let x0 = VarVector::from_fn(|j, _| rng.uniform(problem.lower[j], problem.upper[j]));
+    let mut problem = QpProblem::new(n_vars, n_rows);
+    let n = problem.n_vars();
+    let draw = |j: usize, scale: f64, rng: &mut TestRng| {
+        if j < n {
+            scale * rng.normal()
+        } else {
+            0.0
+        }
+    };
+    let a = TaskMatrix::from_fn(|_, j| draw(j, 1.0, &mut rng));
+    problem.hessian = a.transpose() * a + tikhonov(n, 10f64.powf(rng.uniform(-6.0, -1.0)));
+    problem.gradient = VarVector::from_fn(|j, _| draw(j, 3.0, &mut rng));
+    let box_side = |j: usize, sign: f64, rng: &mut TestRng| {
+        if j < n {
+            sign * rng.uniform(0.1, 2.0)
+        } else {
+            0.0
+        }
+    };
+    problem.lower = VarVector::from_fn(|j, _| box_side(j, -1.0, &mut rng));
+    problem.upper = VarVector::from_fn(|j, _| box_side(j, 1.0, &mut rng));
+    let x0 = VarVector::from_fn(|j, _| {
+        if j < n {
+            rng.uniform(problem.lower[j], problem.upper[j])
+        } else {
+            0.0
+        }
+    });
     for i in 0..n_rows {
         if rng.chance(disabled) {
             continue; // stays disabled
         }
         let mut cx = 0.0;
-        for j in 0..N_VARS {
+        for j in 0..n {
             let v = rng.normal();
             problem.rows[(i, j)] = v;
             cx += v * x0[j];
@@ -104,7 +139,9 @@ pub fn feasible_problem(seed: u64, n_rows: usize, disabled: f64) -> QpProblem {
 #[derive(Clone, Debug)]
 pub struct RandomQpSequence {
     rng: TestRng,
-    task: SMatrix<f64, TASK_ROWS, N_VARS>,
+    /// Variables n in use.
+    n_vars: usize,
+    task: TaskMatrix,
     target: SVector<f64, TASK_ROWS>,
     tikhonov: f64,
     rows: DMatrix<f64>,
@@ -116,14 +153,16 @@ pub struct RandomQpSequence {
 }
 
 impl RandomQpSequence {
-    /// A sequence of problems with `n_rows` rows from `seed`.
-    pub fn new(seed: u64, n_rows: usize) -> Self {
+    /// A sequence of problems over `n_vars` variables (clamped to 1..=16) with
+    /// `n_rows` rows from `seed`.
+    pub fn new(seed: u64, n_vars: usize, n_rows: usize) -> Self {
         let mut sequence = Self {
             rng: TestRng::new(seed),
+            n_vars: n_vars.clamp(1, MAX_VARS),
             task: SMatrix::zeros(),
             target: SVector::zeros(),
             tikhonov: 1e-3,
-            rows: DMatrix::zeros(n_rows, N_VARS),
+            rows: DMatrix::zeros(n_rows, MAX_VARS),
             distance_m: DVector::zeros(n_rows),
             lower: VarVector::zeros(),
             upper: VarVector::zeros(),
@@ -133,6 +172,11 @@ impl RandomQpSequence {
         sequence
     }
 
+    /// Number of variables.
+    pub fn n_vars(&self) -> usize {
+        self.n_vars
+    }
+
     /// Number of rows.
     pub fn n_rows(&self) -> usize {
         self.distance_m.len()
@@ -140,14 +184,14 @@ impl RandomQpSequence {
 
     /// Draws a fresh problem.
     pub fn reset(&mut self) {
-        let rng = &mut self.rng;
-        self.task = SMatrix::from_fn(|_, _| 0.3 * rng.normal());
+        let (rng, n) = (&mut self.rng, self.n_vars);
+        self.task = SMatrix::from_fn(|_, j| if j < n { 0.3 * rng.normal() } else { 0.0 });
         self.target = SVector::from_fn(|_, _| 0.5 * rng.normal());
         self.tikhonov = 10f64.powf(rng.uniform(-6.0, -2.0));
         for i in 0..self.n_rows() {
             self.redraw_row(i);
         }
-        for j in 0..N_VARS {
+        for j in 0..n {
             self.redraw_bounds(j);
         }
     }
@@ -155,8 +199,8 @@ impl RandomQpSequence {
     fn redraw_row(&mut self, i: usize) {
         let one_leg = self.rng.chance(0.5);
         let leg = self.rng.range(0, 1);
-        for j in 0..N_VARS {
-            let used = !one_leg || j / 6 == leg;
+        for j in 0..self.n_vars {
+            let used = !one_leg || on_leg(j, self.n_vars, leg);
             self.rows[(i, j)] = if used { 0.3 * self.rng.normal() } else { 0.0 };
         }
         self.distance_m[i] = self.rng.uniform(0.0, 1.4 * D_I_M);
@@ -191,7 +235,7 @@ impl RandomQpSequence {
                     }
                 }
                 2 => {
-                    let j = self.rng.range(0, N_VARS - 1);
+                    let j = self.rng.range(0, self.n_vars - 1);
                     self.redraw_bounds(j);
                 }
                 _ => self.reset(),
@@ -208,7 +252,7 @@ impl RandomQpSequence {
         }
         self.distance_m
             .apply(|d| *d = (*d + 0.0005 * rng.normal()).clamp(-0.005, 1.4 * D_I_M));
-        for j in 0..N_VARS {
+        for j in 0..self.n_vars {
             if self.lower[j] < self.upper[j] {
                 self.lower[j] += 0.005 * rng.normal();
                 self.upper[j] += 0.005 * rng.normal();
@@ -219,10 +263,11 @@ impl RandomQpSequence {
         }
     }
 
-    /// Writes the current problem into `problem` (same row count) in place.
+    /// Writes the current problem into `problem` (same variable and row count) in
+    /// place.
     pub fn fill(&self, problem: &mut QpProblem) {
         let hessian: VarMatrix =
-            self.task.transpose() * self.task + VarMatrix::identity() * self.tikhonov;
+            self.task.transpose() * self.task + tikhonov(self.n_vars, self.tikhonov);
         problem.hessian = hessian;
         problem.gradient = -(self.task.transpose() * self.target);
         problem.lower = self.lower;
@@ -235,7 +280,7 @@ impl RandomQpSequence {
                 continue;
             }
             let mut at_origin = 0.0;
-            for j in 0..N_VARS {
+            for j in 0..self.n_vars {
                 problem.rows[(i, j)] = self.rows[(i, j)];
                 at_origin += self.rows[(i, j)] * origin[j];
             }
@@ -246,22 +291,28 @@ impl RandomQpSequence {
 }
 
 /// Fills `problem` (≥ 16 rows for a degenerate vertex) with a QP whose optimum
-/// x0 lies on `tight` ≥ 13 rows at once (more than the 12 variables: a
+/// x0 lies on `tight` > n rows at once (more than the n variables: a
 /// degenerate vertex, multipliers not unique), some of them with zero
 /// multiplier (weakly active); the rest of the rows are slack or disabled.
 /// g = −P x0 + Cᵀλ with λ ≥ 0 on the tight rows makes x0 the optimum.
 pub fn degenerate_problem(rng: &mut TestRng, problem: &mut QpProblem) {
-    let m = problem.n_rows();
-    let task = SMatrix::<f64, TASK_ROWS, N_VARS>::from_fn(|_, _| 0.3 * rng.normal());
+    let (m, n) = (problem.n_rows(), problem.n_vars());
+    let task = TaskMatrix::from_fn(|_, j| if j < n { 0.3 * rng.normal() } else { 0.0 });
     let hessian: VarMatrix =
-        task.transpose() * task + VarMatrix::identity() * 10f64.powf(rng.uniform(-6.0, -2.0));
+        task.transpose() * task + tikhonov(n, 10f64.powf(rng.uniform(-6.0, -2.0)));
     problem.hessian = hessian;
-    for j in 0..N_VARS {
+    for j in 0..n {
         problem.lower[j] = -rng.uniform(0.5, 4.0);
         problem.upper[j] = rng.uniform(0.5, 4.0);
     }
-    let x0 = VarVector::from_fn(|j, _| 0.5 * rng.uniform(problem.lower[j], problem.upper[j]));
-    let tight = rng.range(13.min(m), m.min(24));
+    let x0 = VarVector::from_fn(|j, _| {
+        if j < n {
+            0.5 * rng.uniform(problem.lower[j], problem.upper[j])
+        } else {
+            0.0
+        }
+    });
+    let tight = rng.range((n + 1).min(m), m.min(2 * n));
     let mut gradient = -(hessian * x0);
     for i in 0..m {
         if i >= tight && rng.chance(0.3) {
@@ -271,8 +322,8 @@ pub fn degenerate_problem(rng: &mut TestRng, problem: &mut QpProblem) {
         let one_leg = rng.chance(0.5);
         let leg = rng.range(0, 1);
         let mut cx = 0.0;
-        for j in 0..N_VARS {
-            let used = !one_leg || j / 6 == leg;
+        for j in 0..n {
+            let used = !one_leg || on_leg(j, n, leg);
             let v = if used { 0.3 * rng.normal() } else { 0.0 };
             problem.rows[(i, j)] = v;
             cx += v * x0[j];
@@ -285,7 +336,7 @@ pub fn degenerate_problem(rng: &mut TestRng, problem: &mut QpProblem) {
             } else {
                 rng.uniform(0.01, 2.0)
             };
-            for j in 0..N_VARS {
+            for j in 0..n {
                 gradient[j] += lambda * problem.rows[(i, j)];
             }
         } else {
@@ -302,24 +353,24 @@ pub fn degenerate_problem(rng: &mut TestRng, problem: &mut QpProblem) {
 /// of the box satisfies. The other rows are random dampers, kept feasible at
 /// the box-clamped origin as in [`RandomQpSequence`].
 pub fn infeasible_problem(rng: &mut TestRng, problem: &mut QpProblem) {
-    let m = problem.n_rows();
-    let sequence = RandomQpSequence::new(rng.next_u64(), m);
+    let (m, n) = (problem.n_rows(), problem.n_vars());
+    let sequence = RandomQpSequence::new(rng.next_u64(), n, m);
     sequence.fill(problem);
     if m < 2 {
         return;
     }
     let a = rng.range(0, m - 1);
     let b = (a + 1 + rng.range(0, m - 2)) % m;
-    let row = VarVector::from_fn(|_, _| 0.3 * rng.normal());
+    let row = VarVector::from_fn(|j, _| if j < n { 0.3 * rng.normal() } else { 0.0 });
     // The largest value C x can reach over the box.
-    let reach: f64 = (0..N_VARS)
+    let reach: f64 = (0..n)
         .map(|j| (row[j] * problem.upper[j]).max(row[j] * problem.lower[j]))
         .sum();
     match rng.range(0, 2) {
         0 => {
             let c1 = rng.uniform(-0.5, 0.5);
             let c2 = -c1 + rng.uniform(0.01, 0.5);
-            for j in 0..N_VARS {
+            for j in 0..n {
                 problem.rows[(a, j)] = row[j];
                 problem.rows[(b, j)] = -row[j];
             }
@@ -328,12 +379,12 @@ pub fn infeasible_problem(rng: &mut TestRng, problem: &mut QpProblem) {
         }
         1 => {
             // Slow joints: the damper's demand (d < d_s) is out of reach.
-            for j in 0..N_VARS {
+            for j in 0..n {
                 let limit = rng.uniform(0.001, 0.05);
                 (problem.lower[j], problem.upper[j]) = (-limit, limit);
             }
-            let reach: f64 = (0..N_VARS).map(|j| row[j].abs() * problem.upper[j]).sum();
-            for j in 0..N_VARS {
+            let reach: f64 = (0..n).map(|j| row[j].abs() * problem.upper[j]).sum();
+            for j in 0..n {
                 problem.rows[(a, j)] = row[j];
             }
             problem.rows_rhs[a] = reach + rng.uniform(0.01, 0.3);
@@ -343,7 +394,7 @@ pub fn infeasible_problem(rng: &mut TestRng, problem: &mut QpProblem) {
             }
         }
         _ => {
-            for j in 0..N_VARS {
+            for j in 0..n {
                 problem.rows[(a, j)] = row[j];
             }
             problem.rows_rhs[a] = reach + rng.uniform(1e-3, 1.0);

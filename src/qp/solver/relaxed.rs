@@ -11,7 +11,7 @@
 //! stays far above every task: a row is given up only as far as the joint
 //! bounds force it, and the remaining violation is spread to minimise ρ Σ s.
 
-use super::problem::{QpProblem, N_VARS};
+use super::problem::QpProblem;
 use super::types::SolverSettings;
 
 /// The slack weights of one relaxed solve.
@@ -29,7 +29,7 @@ impl RelaxedWeights {
     /// the same multiple of them whatever the gains.
     pub fn of(problem: &QpProblem, settings: &SolverSettings) -> Self {
         let mut p_max: f64 = 0.0;
-        for j in 0..N_VARS {
+        for j in 0..problem.n_vars() {
             for i in 0..=j {
                 p_max = p_max.max(problem.hessian[(i, j)].abs());
             }

@@ -16,8 +16,8 @@
 use clarabel::solver::{IPSolver, SolverStatus};
 
 use super::clarabel::clarabel_settings;
-use super::clarabel_setup::{set_up_clarabel, ClarabelInstance, CscColumns, P_NNZ_X};
-use super::problem::{QpProblem, VarVector, N_VARS};
+use super::clarabel_setup::{p_nnz_x, set_up_clarabel, ClarabelInstance, CscColumns};
+use super::problem::{QpProblem, VarVector};
 use super::relaxed::RelaxedWeights;
 use super::types::{QpSetupError, SolverSettings};
 
@@ -34,20 +34,24 @@ pub(crate) struct ClarabelRelaxed {
 
 impl ClarabelRelaxed {
     /// Builds the instance with placeholder data. Setup code: allocates.
-    pub(crate) fn new(n_rows: usize, settings: &SolverSettings) -> Result<Self, QpSetupError> {
+    pub(crate) fn new(
+        n_x: usize,
+        n_rows: usize,
+        settings: &SolverSettings,
+    ) -> Result<Self, QpSetupError> {
         let m = n_rows;
-        let n_vars = N_VARS + m;
-        let n_cons = 2 * m + 2 * N_VARS;
-        let mut p = CscColumns::with_capacity(n_vars, P_NNZ_X + m);
-        p.push_dense_upper_identity();
+        let n_vars = n_x + m;
+        let n_cons = 2 * m + 2 * n_x;
+        let mut p = CscColumns::with_capacity(n_vars, p_nnz_x(n_x) + m);
+        p.push_dense_upper_identity(n_x);
         for i in 0..m {
-            p.push(N_VARS + i, 1.0);
+            p.push(n_x + i, 1.0);
             p.end_column();
         }
-        // x column j: rows 0..m (−C), 2m + j (I), 2m + 12 + j (−I);
+        // x column j: rows 0..m (−C), 2m + j (I), 2m + n + j (−I);
         // s column i: row i (−1), row m + i (−1).
-        let mut a = CscColumns::with_capacity(n_vars, N_VARS * (m + 2) + 2 * m);
-        a.push_x_columns(m, 2 * m);
+        let mut a = CscColumns::with_capacity(n_vars, n_x * (m + 2) + 2 * m);
+        a.push_x_columns(n_x, m, 2 * m);
         for i in 0..m {
             a.push(i, -1.0);
             a.push(m + i, -1.0);
@@ -60,7 +64,7 @@ impl ClarabelRelaxed {
             max_iter: settings.max_iter.max(100),
             ..settings.clone()
         })?;
-        let c = set_up_clarabel(n_rows, n_vars, n_cons, p, a, settings)?;
+        let c = set_up_clarabel(n_rows, (n_x, n_vars), n_cons, p, a, settings)?;
         Ok(Self { c, n_rows })
     }
 
@@ -76,10 +80,11 @@ impl ClarabelRelaxed {
         let m = self.n_rows;
         // b = [−c; 0 (slacks); ub; −lb]; the slack columns of A stay as `new` stored them.
         self.c.load_x_part(problem, m, 2 * m);
-        for v in self.c.p_values.iter_mut().skip(P_NNZ_X) {
+        let n_x = self.c.n_x;
+        for v in self.c.p_values.iter_mut().skip(p_nnz_x(n_x)) {
             *v = weights.quadratic;
         }
-        let (_, q_s) = self.c.q_values.split_at_mut(N_VARS);
+        let (_, q_s) = self.c.q_values.split_at_mut(n_x);
         q_s.fill(weights.l1);
         let (_, rest) = self.c.b_values.split_at_mut(m);
         let (slack_part, _) = rest.split_at_mut(m);
@@ -97,7 +102,7 @@ impl ClarabelRelaxed {
         ) {
             return Err(iterations);
         }
-        for j in 0..N_VARS {
+        for j in 0..n_x {
             let v = solution.x.get(j).copied().unwrap_or(f64::NAN);
             let (lb, ub) = (problem.lower[j], problem.upper[j]);
             let tol = super::types::ALMOST_SOLVED_MAX_VIOLATION;

@@ -6,6 +6,10 @@ use proptest::prelude::*;
 use super::random::RandomQpSequence;
 use super::*;
 
+/// Variables of the controller-shaped test QPs: COMAN's 6 + 6 joint velocities.
+const N_VARS: usize = 12;
+
+
 /// Clarabel-only settings at the config's tolerances.
 fn clarabel_only() -> SolverSettings {
     SolverSettings {
@@ -28,7 +32,7 @@ fn clarabel_tight() -> SolverSettings {
 }
 
 fn random_feasible(seed: u64, n_rows: usize) -> QpProblem {
-    super::random::feasible_problem(seed, n_rows, 0.2)
+    super::random::feasible_problem(seed, N_VARS, n_rows, 0.2)
 }
 
 fn objective(problem: &QpProblem, x: &VarVector) -> f64 {
@@ -69,12 +73,12 @@ fn assert_kkt(
 
 /// Twenty drifting problems: the warm answers meet KKT and match a 1e-12 Clarabel.
 fn warm_matches_clarabel(seed: u64, n_rows: usize) -> Result<(), TestCaseError> {
-    let mut warm = QpSolver::new(n_rows, &SolverSettings::default())
+    let mut warm = QpSolver::new(N_VARS, n_rows, &SolverSettings::default())
         .map_err(|e| TestCaseError::fail(e.to_string()))?;
     let mut cold =
-        QpSolver::new(n_rows, &clarabel_tight()).map_err(|e| TestCaseError::fail(e.to_string()))?;
-    let mut sequence = RandomQpSequence::new(seed, n_rows);
-    let mut problem = QpProblem::new(n_rows);
+        QpSolver::new(N_VARS, n_rows, &clarabel_tight()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let mut sequence = RandomQpSequence::new(seed, N_VARS, n_rows);
+    let mut problem = QpProblem::new(N_VARS, n_rows);
     let (mut x_warm, mut x_cold) = (VarVector::zeros(), VarVector::zeros());
     for _ in 0..20 {
         sequence.fill(&mut problem);
@@ -125,7 +129,7 @@ proptest! {
     #[test]
     fn clarabel_solutions_meet_kkt(seed in any::<u64>(), n_rows in 1usize..32) {
         let problem = random_feasible(seed, n_rows);
-        let mut solver = QpSolver::new(n_rows, &clarabel_only()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut solver = QpSolver::new(N_VARS, n_rows, &clarabel_only()).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let mut x = VarVector::zeros();
         let outcome = solver.solve(&problem, &mut x);
         prop_assert_eq!(outcome.status, QpStatus::Solved);
@@ -141,7 +145,7 @@ proptest! {
     #[test]
     fn resolving_a_certified_problem_stays_on_the_warm_path(seed in any::<u64>(), n_rows in 1usize..32) {
         let problem = random_feasible(seed, n_rows);
-        let mut solver = QpSolver::new(n_rows, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut solver = QpSolver::new(N_VARS, n_rows, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let (mut first, mut second) = (VarVector::zeros(), VarVector::zeros());
         let a = solver.solve(&problem, &mut first);
         let b = solver.solve(&problem, &mut second);
@@ -165,7 +169,7 @@ proptest! {
     fn duplicated_active_rows_give_no_nan(seed in any::<u64>()) {
         // Every row appears three times: the active set is degenerate.
         let base = random_feasible(seed, 4);
-        let mut problem = QpProblem::new(12);
+        let mut problem = QpProblem::new(N_VARS, 12);
         problem.hessian = base.hessian;
         problem.gradient = base.gradient;
         problem.lower = base.lower;
@@ -174,7 +178,7 @@ proptest! {
             problem.rows.row_mut(i).copy_from(&base.rows.row(i % 4));
             problem.rows_rhs[i] = base.rows_rhs[i % 4];
         }
-        let mut solver = QpSolver::new(12, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut solver = QpSolver::new(N_VARS, 12, &SolverSettings::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let mut x = VarVector::zeros();
         for _ in 0..3 {
             let outcome = solver.solve(&problem, &mut x);
@@ -189,7 +193,7 @@ proptest! {
 
 #[test]
 fn infeasible_problem_gives_the_relaxed_answer_within_the_bounds() {
-    let mut problem = QpProblem::new(2);
+    let mut problem = QpProblem::new(N_VARS, 2);
     problem.gradient = VarVector::from_element(2.0);
     // x0 ≥ 0.5 and −x0 ≥ 0.5 cannot both hold.
     problem.rows[(0, 0)] = 1.0;
@@ -197,7 +201,7 @@ fn infeasible_problem_gives_the_relaxed_answer_within_the_bounds() {
     problem.rows[(1, 0)] = -1.0;
     problem.rows_rhs[1] = 0.5;
     for settings in [clarabel_only(), SolverSettings::default()] {
-        let mut solver = QpSolver::new(2, &settings).expect("setup");
+        let mut solver = QpSolver::new(N_VARS, 2, &settings).expect("setup");
         let mut x = VarVector::from_element(7.0);
         let outcome = solver.solve(&problem, &mut x);
         assert_eq!(outcome.status, QpStatus::Infeasible);
@@ -217,10 +221,10 @@ fn infeasible_problem_gives_the_relaxed_answer_within_the_bounds() {
 
 #[test]
 fn row_beyond_bounds_is_relaxed_as_far_as_the_bound_allows() {
-    let mut problem = QpProblem::new(1);
+    let mut problem = QpProblem::new(N_VARS, 1);
     problem.rows[(0, 3)] = 1.0;
     problem.rows_rhs[0] = 2.0; // x3 ≥ 2 but ub = 1
-    let mut solver = QpSolver::new(1, &SolverSettings::default()).expect("setup");
+    let mut solver = QpSolver::new(N_VARS, 1, &SolverSettings::default()).expect("setup");
     let mut x = VarVector::zeros();
     let outcome = solver.solve(&problem, &mut x);
     assert_eq!(outcome.status, QpStatus::Infeasible);
@@ -242,7 +246,7 @@ proptest! {
     fn relaxed_optimum_equals_the_hard_one_when_feasible(seed in any::<u64>(), n_rows in 1usize..32) {
         let problem = random_feasible(seed, n_rows);
         let settings = SolverSettings { tol_feas: 1e-10, tol_gap_abs: 1e-10, tol_gap_rel: 1e-10, max_iter: 200, ..clarabel_only() };
-        let mut solver = QpSolver::new(n_rows, &settings).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut solver = QpSolver::new(N_VARS, n_rows, &settings).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let (mut x_hard, mut x_relaxed) = (VarVector::zeros(), VarVector::zeros());
         prop_assert!(solver.solve(&problem, &mut x_hard).status.has_solution());
         let relaxed = solver.solve_relaxed_only(&problem, &mut x_relaxed);
@@ -256,7 +260,7 @@ proptest! {
 #[test]
 fn non_finite_or_inconsistent_data_is_invalid_input() {
     let base = random_feasible(7, 5);
-    let mut solver = QpSolver::new(5, &SolverSettings::default()).expect("setup");
+    let mut solver = QpSolver::new(N_VARS, 5, &SolverSettings::default()).expect("setup");
     let mut x = VarVector::zeros();
     let cases: [fn(&mut QpProblem); 7] = [
         |p| p.hessian[(0, 3)] = f64::NAN,
@@ -287,16 +291,16 @@ fn non_finite_or_inconsistent_data_is_invalid_input() {
 #[test]
 fn in_place_updates_match_a_fresh_solver() {
     let n_rows = 31;
-    let mut reused = QpSolver::new(n_rows, &clarabel_only()).expect("setup");
-    let mut sequence = RandomQpSequence::new(42, n_rows);
+    let mut reused = QpSolver::new(N_VARS, n_rows, &clarabel_only()).expect("setup");
+    let mut sequence = RandomQpSequence::new(42, N_VARS, n_rows);
     sequence.jump_probability = 0.1;
-    let mut problem = QpProblem::new(n_rows);
+    let mut problem = QpProblem::new(N_VARS, n_rows);
     let (mut x_reused, mut x_fresh) = (VarVector::zeros(), VarVector::zeros());
     let mut identical = 0;
     for _ in 0..1000 {
         sequence.fill(&mut problem);
         let a = reused.solve(&problem, &mut x_reused);
-        let mut fresh = QpSolver::new(n_rows, &clarabel_only()).expect("setup");
+        let mut fresh = QpSolver::new(N_VARS, n_rows, &clarabel_only()).expect("setup");
         let b = fresh.solve(&problem, &mut x_fresh);
         assert_eq!(a.status, b.status);
         assert_eq!(a.iterations, b.iterations);
@@ -319,7 +323,7 @@ fn pinned_variables_stay_on_their_value() {
         problem.lower[j] = 0.25;
         problem.upper[j] = 0.25;
     }
-    let mut solver = QpSolver::new(8, &SolverSettings::default()).expect("setup");
+    let mut solver = QpSolver::new(N_VARS, 8, &SolverSettings::default()).expect("setup");
     let mut x = VarVector::zeros();
     for _ in 0..2 {
         let outcome = solver.solve(&problem, &mut x);
@@ -369,7 +373,7 @@ fn bad_settings_are_refused_at_setup() {
     for settings in bad {
         assert!(
             matches!(
-                QpSolver::new(7, &settings),
+                QpSolver::new(N_VARS, 7, &settings),
                 Err(QpSetupError::InvalidSetting { .. })
             ),
             "{settings:?}"

@@ -176,6 +176,12 @@ pub enum QpSetupError {
         /// What it must be.
         reason: &'static str,
     },
+    /// The variable count is 0 or above the capacity.
+    #[error("a QP over {n_vars} variables: the solver takes 1 to {max}", max = super::problem::MAX_VARS)]
+    Variables {
+        /// Variables asked for.
+        n_vars: usize,
+    },
     /// Clarabel refused its settings or the problem layout.
     #[error("Clarabel setup failed for {n_rows} rows: {reason}")]
     Clarabel {

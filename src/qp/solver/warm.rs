@@ -16,7 +16,7 @@
 use super::active_set::{BoundState, SolutionState};
 use super::equality::EqualityQp;
 use super::kkt::{self, KktResiduals};
-use super::problem::{QpProblem, VarMatrix, VarVector, N_VARS};
+use super::problem::{QpProblem, VarMatrix, VarVector, MAX_VARS};
 use super::types::SolverSettings;
 
 /// Result of one warm attempt.
@@ -69,7 +69,7 @@ impl WarmStart {
         settings: &SolverSettings,
     ) -> WarmResult {
         self.candidate.copy_from(start);
-        for j in 0..N_VARS {
+        for j in 0..problem.n_vars() {
             // A variable with lb = ub is fixed whatever the previous set said.
             if problem.lower[j] >= problem.upper[j] {
                 self.candidate.bounds[j] = BoundState::Lower;
@@ -122,7 +122,7 @@ impl WarmStart {
                     *active = add;
                 }
             }
-            Constraint::Lower(j) | Constraint::Upper(j) if j < N_VARS => {
+            Constraint::Lower(j) | Constraint::Upper(j) if j < MAX_VARS => {
                 self.candidate.bounds[j] = match (add, constraint) {
                     (false, _) => BoundState::Free,
                     (true, Constraint::Lower(_)) => BoundState::Lower,
@@ -156,7 +156,7 @@ impl WarmStart {
                 worst = (*lambda, Some(Constraint::Row(i)));
             }
         }
-        for j in 0..N_VARS {
+        for j in 0..problem.n_vars() {
             let fixed_both = problem.lower[j] >= problem.upper[j];
             let (lower, upper) = match self.candidate.bounds[j] {
                 BoundState::Free => (0.0, 0.0),
@@ -205,7 +205,7 @@ impl WarmStart {
                 worst = (Some(Constraint::Row(i)), violation);
             }
         }
-        for j in 0..N_VARS {
+        for j in 0..problem.n_vars() {
             if self.candidate.bounds[j] != BoundState::Free {
                 continue;
             }

@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
 
 use crate::config::schema::SegmentSection;
 use crate::control::ControllerModel;
-use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace};
+use crate::model::{forward_kinematics, joint_vector_from, KinematicsWorkspace};
 use crate::scenario::TickRecord;
 
 /// Core points (link frame, m) and radius of a segment's volume; `None` for an unknown kind.
@@ -48,7 +48,7 @@ pub(crate) fn world_volumes(
     ws: &mut KinematicsWorkspace,
     r: &TickRecord,
 ) -> Vec<(usize, Vec<Point3<f64>>, f64)> {
-    forward_kinematics(&model.robot, ws, &JointVector::from_column_slice(&r.q_rad));
+    forward_kinematics(&model.robot, ws, &joint_vector_from(&r.q_rad));
     let world_t_pelvis = world_t_pelvis(r);
     segments
         .iter()

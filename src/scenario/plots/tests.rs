@@ -12,7 +12,7 @@ use crate::config::schema::SegmentSection;
 use crate::config::{default_config_path, load_controller_config};
 use crate::control::ControllerModel;
 use crate::gait::{load_scenario_named, scenarios_dir};
-use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace};
+use crate::model::{forward_kinematics, joint_vector_from, KinematicsWorkspace};
 use crate::scenario::{run_scenario, RunOptions, ScenarioRun};
 
 struct Fixture {
@@ -138,7 +138,7 @@ fn snapshot_poses_match_the_recorded_soles() {
         forward_kinematics(
             &f.model.robot,
             &mut ws,
-            &JointVector::from_column_slice(&r.q_rad),
+            &joint_vector_from(&r.q_rad),
         );
         let world_t_pelvis = world_t_pelvis(r);
         for leg in 0..2 {

@@ -2,16 +2,16 @@
 //!
 //! Every constraint is `n_kᵀ v ≥ b_k`. Indices, in order:
 //! - `0..k`: the live rows `C_i x (+ s_i) ≥ c_i` (the slack only in the relaxed
-//!   form), coefficients row-major in `coeffs` (k × 12);
+//!   form), coefficients row-major in `coeffs` (k × n);
 //! - relaxed form only, `k..2k`: `s_i ≥ 0`;
-//! - then 12 lower bounds `x_j ≥ lb_j` and 12 upper bounds `−x_j ≥ −ub_j`.
+//! - then n lower bounds `x_j ≥ lb_j` and n upper bounds `−x_j ≥ −ub_j`.
 //!
-//! Variables are `[x (12); s (k)]` in the relaxed form, `x` otherwise. A
+//! Variables are `[x (n); s (k)]` in the relaxed form, `x` otherwise. A
 //! normal is never stored: the few products the solver needs are written out
 //! per kind (a bound's normal is a unit vector, so `Jᵀ n` is a row of J).
 //! No allocation; every index is checked against the lengths given in `new`.
 
-use super::super::problem::{VarVector, N_VARS};
+use super::super::problem::{VarVector, MAX_VARS};
 
 /// What constraint `k` is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -33,40 +33,44 @@ pub(crate) struct ConstraintView<'a> {
     rhs: &'a [f64],
     lower: &'a VarVector,
     upper: &'a VarVector,
+    /// Variables x (the problem's n), also the row stride of `coeffs`.
+    n: usize,
     k: usize,
     relaxed: bool,
 }
 
 impl<'a> ConstraintView<'a> {
-    /// `k` live rows (`coeffs` ≥ 12k entries row-major, `rhs` ≥ k), bounds, and
-    /// whether each row carries its own slack variable.
+    /// `k` live rows over `n` variables (`coeffs` ≥ n k entries row-major, `rhs` ≥
+    /// k), bounds, and whether each row carries its own slack variable.
     pub(crate) fn new(
         coeffs: &'a [f64],
         rhs: &'a [f64],
         lower: &'a VarVector,
         upper: &'a VarVector,
-        k: usize,
+        (n, k): (usize, usize),
         relaxed: bool,
     ) -> Self {
-        let k = k.min(rhs.len()).min(coeffs.len() / N_VARS);
+        let n = n.clamp(1, MAX_VARS);
+        let k = k.min(rhs.len()).min(coeffs.len() / n);
         Self {
             coeffs,
             rhs,
             lower,
             upper,
+            n,
             k,
             relaxed,
         }
     }
 
-    /// Number of variables: 12, plus one slack per live row in the relaxed form.
+    /// Number of variables: n, plus one slack per live row in the relaxed form.
     pub(crate) fn n_vars(&self) -> usize {
-        N_VARS + if self.relaxed { self.k } else { 0 }
+        self.n + if self.relaxed { self.k } else { 0 }
     }
 
     /// Number of constraints.
     pub(crate) fn len(&self) -> usize {
-        self.k * if self.relaxed { 2 } else { 1 } + 2 * N_VARS
+        self.k * if self.relaxed { 2 } else { 1 } + 2 * self.n
     }
 
     /// What constraint `c` is (indices past the end read as the last upper bound,
@@ -77,10 +81,10 @@ impl<'a> ConstraintView<'a> {
             Kind::Row(c)
         } else if c < self.k + slacks {
             Kind::Slack(c - self.k)
-        } else if c < self.k + slacks + N_VARS {
+        } else if c < self.k + slacks + self.n {
             Kind::Lower(c - self.k - slacks)
         } else {
-            Kind::Upper((c - self.k - slacks - N_VARS).min(N_VARS - 1))
+            Kind::Upper((c - self.k - slacks - self.n).min(self.n - 1))
         }
     }
 
@@ -91,12 +95,12 @@ impl<'a> ConstraintView<'a> {
             Kind::Row(i) => i,
             Kind::Slack(i) => self.k + i,
             Kind::Lower(j) => self.k + slacks + j,
-            Kind::Upper(j) => self.k + slacks + N_VARS + j,
+            Kind::Upper(j) => self.k + slacks + self.n + j,
         }
     }
 
     fn row(&self, i: usize) -> &[f64] {
-        self.coeffs.get(i * N_VARS..(i + 1) * N_VARS).unwrap_or(&[])
+        self.coeffs.get(i * self.n..(i + 1) * self.n).unwrap_or(&[])
     }
 
     /// Right-hand side b_c.
@@ -115,11 +119,11 @@ impl<'a> ConstraintView<'a> {
             Kind::Row(i) => {
                 let mut s: f64 = self.row(i).iter().zip(v).map(|(a, b)| a * b).sum();
                 if self.relaxed {
-                    s += v.get(N_VARS + i).copied().unwrap_or(0.0);
+                    s += v.get(self.n + i).copied().unwrap_or(0.0);
                 }
                 s
             }
-            Kind::Slack(i) => v.get(N_VARS + i).copied().unwrap_or(0.0),
+            Kind::Slack(i) => v.get(self.n + i).copied().unwrap_or(0.0),
             Kind::Lower(j) => v.get(j).copied().unwrap_or(0.0),
             Kind::Upper(j) => -v.get(j).copied().unwrap_or(0.0),
         }
@@ -145,13 +149,13 @@ impl<'a> ConstraintView<'a> {
                     *o += alpha * a;
                 }
                 if self.relaxed {
-                    if let Some(o) = out.get_mut(N_VARS + i) {
+                    if let Some(o) = out.get_mut(self.n + i) {
                         *o += alpha;
                     }
                 }
             }
             Kind::Slack(i) => {
-                if let Some(o) = out.get_mut(N_VARS + i) {
+                if let Some(o) = out.get_mut(self.n + i) {
                     *o += alpha;
                 }
             }

@@ -2,7 +2,10 @@
 
 use proptest::prelude::*;
 
-use super::super::problem::{VarVector, N_VARS};
+use super::super::problem::VarVector;
+
+/// Variables of the controller-shaped test QPs: COMAN's 6 + 6 joint velocities.
+const N_VARS: usize = 12;
 use super::super::random::{feasible_problem, TestRng};
 use super::*;
 
@@ -23,11 +26,14 @@ struct Random {
 }
 
 fn random(seed: u64, k: usize) -> Random {
-    let p = feasible_problem(seed, k, 0.0);
+    let p = feasible_problem(seed, N_VARS, k, 0.0);
     Random {
         // Column-major, as the solver reads it.
-        g: p.hessian.as_slice().to_vec(),
-        grad: p.gradient.as_slice().to_vec(),
+        g: (0..N_VARS)
+            .flat_map(|c| (0..N_VARS).map(move |r| (r, c)))
+            .map(|(r, c)| p.hessian[(r, c)])
+            .collect(),
+        grad: p.gradient.iter().take(N_VARS).copied().collect(),
         coeffs: (0..k)
             .flat_map(|i| (0..N_VARS).map(move |j| (i, j)))
             .map(|(i, j)| p.rows[(i, j)])
@@ -42,7 +48,7 @@ impl Random {
     /// Every row of the problem as constraints (no slacks).
     fn view(&self) -> ConstraintView<'_> {
         let k = self.rhs.len();
-        ConstraintView::new(&self.coeffs, &self.rhs, &self.lower, &self.upper, k, false)
+        ConstraintView::new(&self.coeffs, &self.rhs, &self.lower, &self.upper, (N_VARS, k), false)
     }
 
     /// A solver sized for the rows and the box, holding the problem's objective.
@@ -165,7 +171,7 @@ fn a_row_through_a_vertex_many_times_is_degenerate_but_solved() {
         // Push every row through the unconstrained optimum's far side.
         rhs.extend(base.rhs.iter().map(|c| c + 0.5));
     }
-    let view = ConstraintView::new(&coeffs, &rhs, &base.lower, &base.upper, 36, false);
+    let view = ConstraintView::new(&coeffs, &rhs, &base.lower, &base.upper, (N_VARS, 36), false);
     let mut solver = DualActiveSet::new(N_VARS, 36 + 2 * N_VARS);
     load(&mut solver, &base);
     let result = solver.solve(&view, &[], &SETTINGS);
