@@ -1,8 +1,9 @@
 //! Criterion benches of the tick, per stage and whole, on the real cross-legged
 //! inputs: kinematics, assembly (validation + kinematics + distances + objective),
 //! the solve, and the whole tick on each solver path (see `PATHS`); scaling with
-//! 0..16 obstacles; and the whole tick per robot (COMAN, TALOS, G1: each robot's
-//! config and its scaled cross-legged walk, no obstacles). Inputs are generated
+//! 0..16 obstacles; and the whole tick per robot (COMAN, TALOS, G1, the 7-joint test
+//! fixture: each robot's config and its scaled cross-legged walk, no obstacles).
+//! Inputs are generated
 //! outside the timed closures.
 
 mod common;
@@ -118,11 +119,17 @@ fn per_robot(c: &mut Criterion) {
     use sidestep::control::{ControllerModel, ObstacleSet};
     use sidestep::gait::{load_scenario_named, scenarios_dir};
     use sidestep::scenario::{run_scenario, scenario_for_robot, RunOptions};
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/robots");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let obstacles = ObstacleSet::default();
     let mut group = c.benchmark_group("robot");
-    for robot in ["coman", "talos", "g1"] {
-        let loaded = load_controller_config(&dir.join(format!("{robot}.toml"))).expect("config");
+    // The three robots (6 + 6 joints) and the 7 + 7 test fixture: the QP over 14.
+    for (robot, config) in [
+        ("coman", "config/robots/coman.toml"),
+        ("talos", "config/robots/talos.toml"),
+        ("g1", "config/robots/g1.toml"),
+        ("leg7_fixture", "tests/fixtures/leg7/leg7.toml"),
+    ] {
+        let loaded = load_controller_config(&root.join(config)).expect("config");
         let model = ControllerModel::from_config(&loaded).expect("model");
         let spec = load_scenario_named(&scenarios_dir(), "cross_legged").expect("scenario");
         let spec = scenario_for_robot(&spec, &model).expect("scaled");

@@ -81,7 +81,9 @@ fn run(first: usize, stride: usize, end: usize) -> Result<([Tally; 4], u64), Str
                 }
             }
             let at = |e: String| {
-                format!("sequence {s} (family {family}) step {step} vars {n_vars} rows {n_rows}: {e}")
+                format!(
+                    "sequence {s} (family {family}) step {step} vars {n_vars} rows {n_rows}: {e}"
+                )
             };
             let tally = &mut tallies[family_group(family)];
             let outcome = check(&mut bench, &problem, tally).map_err(at)?;

@@ -1,6 +1,6 @@
-//! The counting allocator around the tick for each shipped robot (issue 13): the
-//! scaled cross-legged walk's recorded inputs replayed through a fresh workspace,
-//! avoidance on and off, ≥ 10,000 ticks per robot. A tick that took Clarabel's path
+//! The counting allocator around the tick for each shipped robot and the 7-joint test
+//! fixture (issue 13): the scaled cross-legged walk's recorded inputs replayed through a
+//! fresh workspace, avoidance on and off, ≥ 10,000 ticks per robot. A tick that took Clarabel's path
 //! may allocate inside Clarabel; every other tick must make 0 allocations.
 
 use sidestep::config::{default_config_path, load_controller_config};
@@ -57,6 +57,8 @@ fn no_tick_allocates_outside_clarabel_on_any_robot() {
         default_config_path(),
         robots.join("talos.toml"),
         robots.join("g1.toml"),
+        // Legs of seven joints: the 14-variable QP and the SVD form of eq 16's gradient.
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/leg7/leg7.toml"),
     ] {
         let (ticks, bad) = allocating_ticks(config.clone());
         assert!(ticks >= TICKS);

@@ -33,7 +33,7 @@ pub struct RobotSection {
     pub legs: Vec<LegSection>,
 }
 
-/// `[[robot.legs]]`: one 6-joint chain from the base to a sole frame.
+/// `[[robot.legs]]`: one chain of 5 to 8 revolute joints from the base to a sole frame.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 pub struct LegSection {
     pub name: String,

@@ -7,9 +7,7 @@ use super::supervisor::{Plausibility, SupervisorSettings};
 use crate::collision::{CollisionVolume, VolumeShape};
 use crate::config::schema::SegmentSection;
 use crate::config::LoadedConfig;
-use crate::model::{
-    forward_kinematics, JointVector, KinematicsWorkspace, LinkId, RobotModel,
-};
+use crate::model::{forward_kinematics, JointVector, KinematicsWorkspace, LinkId, RobotModel};
 use crate::qp::bounds::JointLimitDamper;
 use crate::qp::tasks::ObjectiveWeights;
 use crate::qp::{SolverBackend, SolverSettings};

@@ -63,8 +63,7 @@ impl TickWorkspace {
         Ok(Self {
             kin: KinematicsWorkspace::new(&model.robot),
             problem: QpProblem::new(n_vars, n_rows),
-            solver: QpSolver::new(n_vars, n_rows, &model.solver)
-                .map_err(WorkspaceError::Solver)?,
+            solver: QpSolver::new(n_vars, n_rows, &model.solver).map_err(WorkspaceError::Solver)?,
             obstacle_volumes,
             pair: PairGeometry::default(),
             jac_a: PointJacobian::zeros(),

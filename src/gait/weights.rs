@@ -54,7 +54,11 @@ impl WeightSchedule {
 
     /// Writes W_e (6 per sole, left then right, order vx vy vz wx wy wz) into `out`;
     /// `swing` is `Some((swing_leg, elapsed_s, swing_s))` during single support.
-    pub fn write_to(&self, swing: Option<(usize, f64, f64)>, out: &mut [f64; super::sample::W_E_LEN]) {
+    pub fn write_to(
+        &self,
+        swing: Option<(usize, f64, f64)>,
+        out: &mut [f64; super::sample::W_E_LEN],
+    ) {
         out.fill(self.default);
         let Some((swing_leg, elapsed_s, swing_s)) = swing else {
             return;

@@ -162,8 +162,7 @@ pub fn sole_jacobians(model: &RobotModel, ws: &mut KinematicsWorkspace) {
             None => Point3::origin(),
         };
         let (axes, origins) = (&ws.axis_pelvis, &ws.origin_pelvis);
-        let (Some(jacobian), Some(range)) =
-            (ws.sole_jacobian.get_mut(leg), ws.leg_joints.get(leg))
+        let (Some(jacobian), Some(range)) = (ws.sole_jacobian.get_mut(leg), ws.leg_joints.get(leg))
         else {
             continue;
         };

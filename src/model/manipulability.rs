@@ -104,7 +104,12 @@ pub fn manipulability_gradient_to(
         let block = leg_block(ws.sole_jacobian(leg), range.start, range.len());
         let mut leg_gradient = [0.0; MAX_LEG_JOINTS];
         leg_gradient_to(&block, range.len(), &mut leg_gradient);
-        for (dst, src) in out.iter_mut().skip(range.start).zip(&leg_gradient).take(range.len()) {
+        for (dst, src) in out
+            .iter_mut()
+            .skip(range.start)
+            .zip(&leg_gradient)
+            .take(range.len())
+        {
             *dst = *src;
         }
     }
@@ -170,7 +175,10 @@ fn leg_weight(block: &LegBlock, len: usize) -> Option<LegBlock> {
     let (u, v_t) = (svd.u?, svd.v_t?);
     // Singular values ranked largest first, with their index in the SVD.
     let mut ranked = [(0.0, 0usize); TWIST_ROWS];
-    for (slot, (i, sigma)) in ranked.iter_mut().zip(svd.singular_values.iter().enumerate()) {
+    for (slot, (i, sigma)) in ranked
+        .iter_mut()
+        .zip(svd.singular_values.iter().enumerate())
+    {
         *slot = (*sigma, i);
     }
     ranked.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
@@ -243,6 +251,44 @@ mod tests {
             let scale = lu_weight.amax().max(1e-12);
             prop_assert!((lu_weight - svd_weight).amax() <= 1e-9 * scale);
             prop_assert!((gradient_weight(&block).unwrap() - svd_weight).amax() <= 1e-9 * scale);
+        }
+    }
+
+    proptest! {
+        /// For legs of 5 and 7 joints, W is the derivative of the measure with respect
+        /// to each entry of the block (central differences), and the measure is the
+        /// square root of the Gram determinant (B Bᵀ for 7, Bᵀ B for 5).
+        #[test]
+        fn other_lengths_weight_is_the_derivative_of_the_measure(
+            entries in proptest::collection::vec(-1.0f64..1.0, 6 * MAX_LEG_JOINTS),
+            seven in any::<bool>(),
+        ) {
+            let len = if seven { 7 } else { 5 };
+            let block = LegBlock::from_fn(|r, c| if c < len { entries[c * 6 + r] } else { 0.0 });
+            let f = block_manipulability(&block, len);
+            let used = block.columns(0, len).into_owned();
+            let gram = if len > 6 {
+                (&used * used.transpose()).determinant()
+            } else {
+                (used.transpose() * &used).determinant()
+            };
+            prop_assert!((f - gram.max(0.0).sqrt()).abs() <= 1e-9 * f.max(1e-3));
+            let weight = leg_weight(&block, len).unwrap();
+            let h = 1e-6;
+            for c in 0..MAX_LEG_JOINTS {
+                for r in 0..6 {
+                    let (mut plus, mut minus) = (block, block);
+                    plus[(r, c)] += h;
+                    minus[(r, c)] -= h;
+                    let fd = if c < len {
+                        (block_manipulability(&plus, len) - block_manipulability(&minus, len)) / (2.0 * h)
+                    } else {
+                        0.0
+                    };
+                    let scale = weight.amax().max(1e-3);
+                    prop_assert!((weight[(r, c)] - fd).abs() <= 1e-6 * scale, "({r}, {c}): {} vs {fd}", weight[(r, c)]);
+                }
+            }
         }
     }
 

@@ -469,12 +469,19 @@ mod chain_errors {
         // Fewer than 5 or more than 8 joints: refused before the chain is walked.
         let err = build_with_legs(&robot, |l| l[1].joints.truncate(4));
         assert!(
-            matches!(&err, ModelError::WrongJointCount { found: 4, min: 5, max: 8, .. }),
+            matches!(
+                &err,
+                ModelError::WrongJointCount {
+                    found: 4,
+                    min: 5,
+                    max: 8,
+                    ..
+                }
+            ),
             "{err}"
         );
         let err = build_with_legs(&robot, |l| {
-            let extra = l[1].joints[..3].to_vec();
-            l[1].joints.extend(extra);
+            l[1].joints.extend(["X1", "X2", "X3"].map(String::from));
         });
         assert!(
             matches!(&err, ModelError::WrongJointCount { found: 9, .. }),
@@ -484,10 +491,7 @@ mod chain_errors {
         let err = build_with_legs(&robot, |l| {
             l[1].joints.pop();
         });
-        assert!(
-            matches!(&err, ModelError::UnlistedJoint { .. }),
-            "{err}"
-        );
+        assert!(matches!(&err, ModelError::UnlistedJoint { .. }), "{err}");
 
         // A joint of the other chain (moved out of the right leg's list to avoid a duplicate).
         let err = build_with_legs(&robot, |l| {

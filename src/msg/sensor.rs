@@ -17,8 +17,8 @@ wire_struct! {
     pub struct SensorSnapshotV2, 488 bytes {
         /// Common header; `source_timestamp_ns` is when the encoders were read.
         pub header: MessageHeader,
-        /// Joints used in `q_rad` / `qdot_rad_s`; must equal the controller's (12
-        /// for COMAN's legs).
+        /// Joints used in `q_rad` / `qdot_rad_s`; must equal the controller's robot's
+        /// n (both legs; 12 for COMAN's).
         pub joint_count: u32,
         /// Contact state per foot `[left, right]`.
         #[codes = "CONTACT"]

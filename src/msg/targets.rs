@@ -16,7 +16,8 @@ wire_struct! {
         /// Common header; `source_timestamp_ns` is the controller tick's wake-up
         /// time.
         pub header: MessageHeader,
-        /// Joints used in the target arrays (12 for COMAN's legs).
+        /// Joints used in the target arrays: the controller's robot's n (12 for
+        /// COMAN's legs).
         pub joint_count: u32,
         /// Fault bits raised this tick ([`FaultFlags`], `SIDESTEP_FAULT_*`, see
         /// "Fault flags").

@@ -191,7 +191,11 @@ fn rounding(f: f64) -> f64 {
 /// λ_min of P over the problem's n variables (the padding past n is zero).
 fn smallest_eigenvalue(p_sym: &VarMatrix, problem: &QpProblem) -> f64 {
     let n = problem.n_vars();
-    p_sym.view((0, 0), (n, n)).into_owned().symmetric_eigenvalues().min()
+    p_sym
+        .view((0, 0), (n, n))
+        .into_owned()
+        .symmetric_eigenvalues()
+        .min()
 }
 
 fn objective(p_sym: &VarMatrix, problem: &QpProblem, x: &VarVector) -> f64 {
@@ -209,7 +213,9 @@ fn lagrangian(
 ) -> f64 {
     let mut l = objective(p_sym, problem, x);
     for (i, li) in lambda.iter().enumerate() {
-        let ci: f64 = (0..problem.n_vars()).map(|j| problem.rows[(i, j)] * x[j]).sum();
+        let ci: f64 = (0..problem.n_vars())
+            .map(|j| problem.rows[(i, j)] * x[j])
+            .sum();
         l -= li * (ci - problem.rows_rhs[i]);
     }
     for j in 0..problem.n_vars() {
@@ -227,7 +233,9 @@ fn relaxed_objective(
 ) -> f64 {
     let mut f = objective(p_sym, problem, x);
     for i in 0..problem.n_rows() {
-        let ci: f64 = (0..problem.n_vars()).map(|j| problem.rows[(i, j)] * x[j]).sum();
+        let ci: f64 = (0..problem.n_vars())
+            .map(|j| problem.rows[(i, j)] * x[j])
+            .sum();
         let s = (problem.rows_rhs[i] - ci).max(0.0);
         f += w.l1 * s + 0.5 * w.quadratic * s * s;
     }
@@ -369,7 +377,9 @@ pub fn check(
     }
     let tight_rows = (0..problem.n_rows())
         .filter(|&i| {
-            let ci: f64 = (0..problem.n_vars()).map(|j| problem.rows[(i, j)] * x[j]).sum();
+            let ci: f64 = (0..problem.n_vars())
+                .map(|j| problem.rows[(i, j)] * x[j])
+                .sum();
             problem.rows.row(i).iter().any(|v| *v != 0.0)
                 && (ci - problem.rows_rhs[i]).abs() <= 1e-9
         })

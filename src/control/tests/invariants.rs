@@ -7,8 +7,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use super::{Feed, Rig};
 use crate::control::{FaultFlags as F, ObstacleBox, RejectClass, ALL_REJECT_CLASSES};
-use crate::sim::rng::{seeded, RngExt};
 use crate::model::JointVector;
+use crate::sim::rng::{seeded, RngExt};
 
 #[test]
 fn targets_stay_near_the_measured_pose_and_never_jump() {

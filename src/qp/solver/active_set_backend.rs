@@ -92,7 +92,13 @@ impl ActiveSetBackend {
     /// ‖P x + g − Σ u n‖∞ of the last hard solve over its live constraints (the
     /// other rows are disabled: zero multiplier, always satisfied).
     pub(crate) fn hard_stationarity(&mut self, problem: &QpProblem) -> f64 {
-        let view = view_of(&self.coeffs, &self.rhs, problem, (self.n, self.n_live), false);
+        let view = view_of(
+            &self.coeffs,
+            &self.rhs,
+            problem,
+            (self.n, self.n_live),
+            false,
+        );
         self.hard.stationarity(&view)
     }
 

@@ -108,7 +108,12 @@ impl ClarabelInstance {
                 k += 1;
             }
         }
-        for (dst, src) in self.q_values.iter_mut().zip(problem.gradient.iter()).take(n_x) {
+        for (dst, src) in self
+            .q_values
+            .iter_mut()
+            .zip(problem.gradient.iter())
+            .take(n_x)
+        {
             *dst = *src;
         }
         let x_columns = self.a_values.chunks_exact_mut(n_rows + 2).take(n_x);

@@ -9,7 +9,6 @@ use super::*;
 /// Variables of the controller-shaped test QPs: COMAN's 6 + 6 joint velocities.
 const N_VARS: usize = 12;
 
-
 /// Clarabel-only settings at the config's tolerances.
 fn clarabel_only() -> SolverSettings {
     SolverSettings {
@@ -75,8 +74,8 @@ fn assert_kkt(
 fn warm_matches_clarabel(seed: u64, n_rows: usize) -> Result<(), TestCaseError> {
     let mut warm = QpSolver::new(N_VARS, n_rows, &SolverSettings::default())
         .map_err(|e| TestCaseError::fail(e.to_string()))?;
-    let mut cold =
-        QpSolver::new(N_VARS, n_rows, &clarabel_tight()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let mut cold = QpSolver::new(N_VARS, n_rows, &clarabel_tight())
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
     let mut sequence = RandomQpSequence::new(seed, N_VARS, n_rows);
     let mut problem = QpProblem::new(N_VARS, n_rows);
     let (mut x_warm, mut x_cold) = (VarVector::zeros(), VarVector::zeros());

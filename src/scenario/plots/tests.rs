@@ -135,11 +135,7 @@ fn snapshot_poses_match_the_recorded_soles() {
     let f = fixture();
     let mut ws = KinematicsWorkspace::new(&f.model.robot);
     for r in f.run.records.iter().step_by(37) {
-        forward_kinematics(
-            &f.model.robot,
-            &mut ws,
-            &joint_vector_from(&r.q_rad),
-        );
+        forward_kinematics(&f.model.robot, &mut ws, &joint_vector_from(&r.q_rad));
         let world_t_pelvis = world_t_pelvis(r);
         for leg in 0..2 {
             let p = (world_t_pelvis * ws.pelvis_T_sole(leg)).translation.vector;

@@ -48,7 +48,14 @@ impl Random {
     /// Every row of the problem as constraints (no slacks).
     fn view(&self) -> ConstraintView<'_> {
         let k = self.rhs.len();
-        ConstraintView::new(&self.coeffs, &self.rhs, &self.lower, &self.upper, (N_VARS, k), false)
+        ConstraintView::new(
+            &self.coeffs,
+            &self.rhs,
+            &self.lower,
+            &self.upper,
+            (N_VARS, k),
+            false,
+        )
     }
 
     /// A solver sized for the rows and the box, holding the problem's objective.
