@@ -212,8 +212,8 @@ typedef struct SidestepSensorSnapshotV2 {
 #endif
     /* Common header; `source_timestamp_ns` is when the encoders were read. */
     SidestepMessageHeader header;
-    /* Joints used in `q_rad` / `qdot_rad_s`; must equal the controller's (12 for
-     * COMAN's legs). */
+    /* Joints used in `q_rad` / `qdot_rad_s`; must equal the controller's robot's n
+     * (both legs; 12 for COMAN's). */
     uint32_t joint_count;
     /* Contact state per foot `[left, right]`. Codes: 0 `SIDESTEP_CONTACT_NONE`: the
      * foot carries no load; 1 `SIDESTEP_CONTACT_MADE`: the foot is in contact with the
@@ -325,7 +325,8 @@ typedef struct SidestepJointTargetsV1 {
 #endif
     /* Common header; `source_timestamp_ns` is the controller tick's wake-up time. */
     SidestepMessageHeader header;
-    /* Joints used in the target arrays (12 for COMAN's legs). */
+    /* Joints used in the target arrays: the controller's robot's n (12 for COMAN's
+     * legs). */
     uint32_t joint_count;
     /* Fault bits raised this tick (`FaultFlags`, `SIDESTEP_FAULT_*`, see "Fault
      * flags"). */

@@ -271,8 +271,8 @@ class SensorSnapshotV2(_Payload):
     _fields_ = [
         # Common header; `source_timestamp_ns` is when the encoders were read.
         ("header", MessageHeader),
-        # Joints used in `q_rad` / `qdot_rad_s`; must equal the controller's (12 for
-        # COMAN's legs).
+        # Joints used in `q_rad` / `qdot_rad_s`; must equal the controller's robot's n
+        # (both legs; 12 for COMAN's).
         ("joint_count", _u32),
         # Contact state per foot `[left, right]`. Codes: 0 `CONTACT_NONE`: the foot
         # carries no load; 1 `CONTACT_MADE`: the foot is in contact with the ground; 2
@@ -386,7 +386,8 @@ class JointTargetsV1(_Payload):
     _fields_ = [
         # Common header; `source_timestamp_ns` is the controller tick's wake-up time.
         ("header", MessageHeader),
-        # Joints used in the target arrays (12 for COMAN's legs).
+        # Joints used in the target arrays: the controller's robot's n (12 for COMAN's
+        # legs).
         ("joint_count", _u32),
         # Fault bits raised this tick (`FaultFlags`, `SIDESTEP_FAULT_*`, see "Fault
         # flags").

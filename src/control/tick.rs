@@ -157,7 +157,7 @@ pub fn assemble(
     if model.a_manipulability > 0.0 {
         manipulability_gradient_to(&model.robot, &mut ws.kin, q, &mut ws.grad_f);
     } else {
-        ws.grad_f.fill(0.0);
+        ws.grad_f.as_mut_slice().fill(0.0);
     }
     let b_jnt = joint_task_target(
         model.a_manipulability,

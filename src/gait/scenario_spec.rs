@@ -153,7 +153,7 @@ pub struct StepSpec {
 /// W_e schedule: relaxed entries drop to `relaxed` during swing, cubic blends at both ends.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 pub struct WeightsSpec {
-    /// Default W_e diagonal entry (all 12).
+    /// Default W_e diagonal entry (all 2 × 6 task rows).
     pub default: f64,
     /// Relaxed W_e entry in mid-swing.
     pub relaxed: f64,

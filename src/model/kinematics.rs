@@ -133,7 +133,8 @@ pub fn point_jacobian_to(
     p_pelvis: &Point3<f64>,
     out: &mut PointJacobian,
 ) {
-    out.fill(0.0);
+    // A slice fill is one memset; nalgebra's `fill` walks the entries one by one.
+    out.as_mut_slice().fill(0.0);
     let Some(chain_link) = model.links.get(usize::from(link.0)) else {
         return;
     };
@@ -166,7 +167,7 @@ pub fn sole_jacobians(model: &RobotModel, ws: &mut KinematicsWorkspace) {
         else {
             continue;
         };
-        jacobian.fill(0.0);
+        jacobian.as_mut_slice().fill(0.0);
         for (j, (axis, origin)) in axes
             .iter()
             .zip(origins)

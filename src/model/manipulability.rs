@@ -98,7 +98,7 @@ pub fn manipulability_gradient_to(
 ) {
     forward_kinematics(model, ws, q);
     sole_jacobians(model, ws);
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for leg in 0..2 {
         let range = ws.leg_joint_range(leg);
         let block = leg_block(ws.sole_jacobian(leg), range.start, range.len());

@@ -64,7 +64,7 @@ pub use telemetry::TelemetryV2;
 /// own layout version is in its type name (`TelemetryV2`), which iceoryx2 matches.
 pub const FORMAT_VERSION: u32 = 1;
 
-/// Capacity of the joint arrays (COMAN's legs use 12).
+/// Capacity of the joint arrays: two legs of up to 8 joints (COMAN's use 12).
 pub const MAX_JOINTS: usize = 16;
 
 /// Capacity of [`ObstaclesV1::obstacles`].

@@ -116,7 +116,7 @@ enum Command {
         /// Config file (default: the shipped config/robots/coman.toml).
         file: Option<PathBuf>,
     },
-    /// Forward kinematics at one joint vector: both sole poses, their 6×12 Jacobians and
+    /// Forward kinematics at one joint vector: both sole poses, their 6 × n Jacobians and
     /// manipulabilities, in the pelvis frame.
     Kinematics {
         /// Twelve joint angles (rad), left leg then right leg, comma-separated.

@@ -3,7 +3,7 @@
 //! Layout of Clarabel's `min ½xᵀPx + qᵀx, Ax + s = b, s ≥ 0` (one nonnegative
 //! cone of m + 24 entries):
 //! - P: the full dense upper triangle (78 stored entries, zeros kept);
-//! - A = [−C; I; −I]: C's m × 12 block stored dense (zeros kept), the two
+//! - A = [−C; I; −I]: C's m × n block stored dense (zeros kept), the two
 //!   identities diagonal; b = [−c; ub; −lb];
 //! - so the duals are z = [λ (rows); μ_ub; μ_lb].
 //!

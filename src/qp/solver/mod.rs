@@ -131,7 +131,7 @@ impl QpSolver {
     /// calling a solver. Hot path: no allocation here (Clarabel's `solve()`
     /// makes its own), no panic.
     pub fn solve(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
-        x.fill(0.0);
+        x.as_mut_slice().fill(0.0);
         if !problem.is_valid(self.n_vars, self.n_rows) {
             return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
         }
@@ -170,7 +170,7 @@ impl QpSolver {
     /// a failure with x = 0. `max_violation` is the hard QP's violation by x.
     /// For the differential tests; the tick reaches it through [`Self::solve`].
     pub fn solve_relaxed_only(&mut self, problem: &QpProblem, x: &mut VarVector) -> QpOutcome {
-        x.fill(0.0);
+        x.as_mut_slice().fill(0.0);
         if !problem.is_valid(self.n_vars, self.n_rows) {
             return QpOutcome::failed(QpStatus::InvalidInput, 0, 0);
         }
@@ -221,7 +221,7 @@ impl QpSolver {
                 max_violation: kkt::max_violation(problem, x),
             },
             Err(iterations) => {
-                x.fill(0.0);
+                x.as_mut_slice().fill(0.0);
                 QpOutcome::failed(QpStatus::NumericalError, iterations, steps)
             }
         }
@@ -288,12 +288,12 @@ impl QpSolver {
                 }
             }
             DualStatus::Infeasible => {
-                x.fill(0.0);
+                x.as_mut_slice().fill(0.0);
                 return QpOutcome::failed(QpStatus::Infeasible, 0, steps);
             }
             DualStatus::IterationLimit | DualStatus::Numerical => {}
         }
-        x.fill(0.0);
+        x.as_mut_slice().fill(0.0);
         self.fallbacks.hard += 1;
         problem.symmetric_hessian_to(&mut self.p_sym);
         self.solve_clarabel(problem, x, steps)

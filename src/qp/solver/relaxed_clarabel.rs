@@ -2,7 +2,7 @@
 //! once and updated in place (the oracle of the active-set relaxed solve, and
 //! the relaxed solve of the `clarabel` backend).
 //!
-//! Variables [x (12); s (m)], one slack per row (a disabled row `0·x ≥ −1` gets
+//! Variables [x (n); s (m)], one slack per row (a disabled row `0·x ≥ −1` gets
 //! s = 0 at the optimum, so every row can keep its slot and the pattern never
 //! changes):
 //! `min ½xᵀPx + gᵀx + ρ Σ s + ½ε Σ s²  s.t.  C x + s ≥ c,  s ≥ 0,  lb ≤ x ≤ ub`.

@@ -59,7 +59,7 @@ impl Factor {
     /// G is often block diagonal (the tick's P: the two legs' joints are coupled
     /// only by rows, never by the objective; the relaxed QP's slacks). L and L⁻¹
     /// then have the same blocks, so the factorisation and the inversion skip the
-    /// zero blocks: two 6 × 6 problems instead of one 12 × 12 for the tick's P.
+    /// zero blocks: one block per leg (two 6 × 6 instead of one 12 × 12 for COMAN's P).
     /// The blocks are found from G's exact zeros, so the result is the dense one.
     pub(crate) fn reset(&mut self, n: usize, g: &[f64]) -> bool {
         if n == 0 || n > self.capacity || g.len() < n * n || self.block_start.len() < n {

@@ -20,7 +20,7 @@
 //! dual feasible point depends only on the working set, and between two full
 //! steps at most q drops happen (each shrinks the set); so no working set can
 //! repeat and the method terminates. Degenerate vertices (more than n
-//! constraints through the optimum, e.g. > 12 active rows) cannot stall it
+//! constraints through the optimum, e.g. > 12 active rows for COMAN) cannot stall it
 //! either: a dependent constraint is handled by a dual step and a drop, never
 //! added, so the set stays independent. To make the choices deterministic,
 //! ties go to the lowest index: the most violated
