@@ -196,6 +196,25 @@ fn g1_walks_cross_legged_and_obstacle_avoidance_safely_and_on_plan() {
     }
 }
 
+/// G1's over-step and landing modification fail on the bar (its trailing foot cannot
+/// lift a level sole over it; README "Robots"), but its legs must still keep apart.
+#[test]
+fn g1_keeps_its_legs_apart_where_it_cannot_step_over_the_bar() {
+    for name in ["overstepping", "landing_modification"] {
+        let r = run("g1", name, true);
+        let m = &r.metrics;
+        for p in &m.pairs {
+            assert!(
+                p.min_distance_m >= m.d_s_m - 1e-3,
+                "g1 {name}: {} reached {:.5} m at {} s",
+                p.name,
+                p.min_distance_m,
+                p.at_time_s
+            );
+        }
+    }
+}
+
 #[test]
 fn without_avoidance_the_scaled_cross_legged_walk_collides() {
     for robot in ["talos", "g1"] {
