@@ -8,6 +8,12 @@
 //!   (L: first leg joint to sole, straight legs). The timing is kept: joint angles of a
 //!   geometrically scaled walk are COMAN's, so with the same timing its joint speeds
 //!   are COMAN's too (within every shipped robot's limits).
+//! - The swing's heights (the clearance, and the height of every obstacle no taller than
+//!   it: one to step over) scale by `min(s, lift / lift_coman)`, `lift` how high a level
+//!   sole rises behind the hip with the ankle pitch at its limit: a trailing foot must
+//!   clear the bar from there, and an ankle with less range than COMAN's (G1's −0.87 rad
+//!   against −1.22) lifts it less than `s` says. Taller obstacles, which the legs pass
+//!   beside, scale by `s`.
 //! - The stance is the robot's own: the initial spacing is the soles' lateral distance at
 //!   its stance, the pelvis height its stance pelvis height above the soles.
 //! - A footstep's `inward_m` scales by the spacing ratio `S / S_coman`: the landing keeps
@@ -24,6 +30,11 @@
 use super::foot_rectangle::FootRectangle;
 use super::scenario_spec::{ObstacleSpec, ScenarioSpec};
 
+/// COMAN's level-sole lift (m): ankle pitch at −1.2017 rad (−1.2217 + q_s), knee 1.2017
+/// rad, hip 0, pelvis at the stance 0.4768 m above the ground: 0.08850, here 0.1 mm
+/// under, so that COMAN's own lift ratio is never below its `s` (its heights stay × s).
+const COMAN_LEVEL_LIFT_M: f64 = 0.0884;
+
 /// What the rule reads of a robot (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyDimensions {
@@ -33,6 +44,10 @@ pub struct BodyDimensions {
     pub stance_spacing_m: f64,
     /// Pelvis (base link) height above the soles at the stance.
     pub stance_pelvis_height_m: f64,
+    /// How high a level sole lifts behind the hip: its height above the ground at the
+    /// stance pelvis height with the thigh as at q = 0, the ankle pitch at its limit
+    /// (less q_s) and the knee bent to keep the sole level.
+    pub level_lift_m: f64,
     /// The sole rectangle.
     pub foot: FootRectangle,
 }
@@ -44,6 +59,7 @@ impl BodyDimensions {
         leg_length_m: 0.5168,
         stance_spacing_m: 0.1452,
         stance_pelvis_height_m: 0.477,
+        level_lift_m: COMAN_LEVEL_LIFT_M,
         foot: FootRectangle::PAPER,
     };
 
@@ -54,6 +70,7 @@ impl BodyDimensions {
         near(self.leg_length_m, c.leg_length_m)
             && near(self.stance_spacing_m, c.stance_spacing_m)
             && near(self.stance_pelvis_height_m, c.stance_pelvis_height_m)
+            && near(self.level_lift_m, c.level_lift_m)
             && near(self.foot.x_min_m, c.foot.x_min_m)
             && near(self.foot.x_max_m, c.foot.x_max_m)
             && near(self.foot.half_width_m, c.foot.half_width_m)
@@ -68,10 +85,12 @@ pub fn scale_scenario(
     to: &BodyDimensions,
 ) -> ScenarioSpec {
     let s = to.leg_length_m / from.leg_length_m;
+    let h = swing_height_ratio(s, from, to);
     let spacing = to.stance_spacing_m / from.stance_spacing_m;
     let mut out = spec.clone();
     out.feet.initial_spacing_m = to.stance_spacing_m;
-    out.feet.clearance_m *= s;
+    let clearance_m = spec.feet.clearance_m;
+    out.feet.clearance_m *= h;
     for step in &mut out.footsteps.steps {
         step.length_m *= s;
         step.inward_m *= spacing;
@@ -82,20 +101,39 @@ pub fn scale_scenario(
     b.com_height_m = to.stance_pelvis_height_m + com_above_pelvis_m * s;
     b.pelvis_offset_from_com_m = b.pelvis_offset_from_com_m.map(|v| v * s);
     for o in &mut out.obstacles {
-        scale_obstacle(o, s, from, to);
+        // An obstacle no taller than the swing's clearance is one to step over.
+        let height = if o.size_m[2] <= clearance_m { h } else { s };
+        scale_obstacle(o, s, height, from, to);
     }
     out.foot = to.foot;
     out
 }
 
-fn scale_obstacle(o: &mut ObstacleSpec, s: f64, from: &BodyDimensions, to: &BodyDimensions) {
+/// The ratio for the swing's heights: `s`, unless the robot's level sole lifts less
+/// than `s` times COMAN's (its ankle pitch range is smaller), then the lift ratio.
+pub fn swing_height_ratio(s: f64, from: &BodyDimensions, to: &BodyDimensions) -> f64 {
+    let lift = to.level_lift_m / from.level_lift_m;
+    if lift.is_finite() && lift > 0.0 {
+        s.min(lift)
+    } else {
+        s
+    }
+}
+
+fn scale_obstacle(
+    o: &mut ObstacleSpec,
+    s: f64,
+    height: f64,
+    from: &BodyDimensions,
+    to: &BodyDimensions,
+) {
     let half_y = 0.5 * o.size_m[1];
     let lo = lateral_m(o.center_m[1] - half_y, from, to);
     let hi = lateral_m(o.center_m[1] + half_y, from, to);
     let centre = |d: &BodyDimensions| 0.5 * (d.foot.x_min_m + d.foot.x_max_m);
     let x = centre(to) + s * (o.center_m[0] - centre(from));
-    o.center_m = [x, 0.5 * (lo + hi), o.center_m[2] * s];
-    o.size_m = [o.size_m[0] * s, hi - lo, o.size_m[2] * s];
+    o.center_m = [x, 0.5 * (lo + hi), o.center_m[2] * height];
+    o.size_m = [o.size_m[0] * s, hi - lo, o.size_m[2] * height];
 }
 
 /// A world y (m) mapped so that the centre line, the feet's inner edges and their
@@ -123,6 +161,7 @@ mod tests {
         leg_length_m: 2.0 * 0.5168,
         stance_spacing_m: 0.2,
         stance_pelvis_height_m: 1.0,
+        level_lift_m: 2.0 * COMAN_LEVEL_LIFT_M,
         foot: FootRectangle {
             x_min_m: -0.1,
             x_max_m: 0.12,
@@ -171,6 +210,26 @@ mod tests {
         // 0.01 m ahead of the ankle).
         assert!((o.center_m[0] - (0.01 + 2.0 * (0.48 - 0.01))).abs() < 1e-12);
         assert!((o.size_m[2] - 0.36).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_stiff_ankle_lowers_the_bar_and_the_clearance_but_not_a_tall_box() {
+        let stiff = BodyDimensions {
+            level_lift_m: 0.5 * COMAN_LEVEL_LIFT_M,
+            ..BIG
+        };
+        let spec = load_scenario_named(&scenarios_dir(), "overstepping").unwrap();
+        let over = scale_scenario(&spec, &BodyDimensions::COMAN, &stiff);
+        assert!((over.feet.clearance_m - 0.05).abs() < 1e-12);
+        assert!((over.obstacles[0].size_m[2] - 0.05).abs() < 1e-12);
+        assert!((over.obstacles[0].center_m[2] - 0.025).abs() < 1e-12);
+        // The bar's depth and the steps are still × s = 2.
+        assert!((over.obstacles[0].size_m[0] - 0.04).abs() < 1e-12);
+        assert!((over.footsteps.steps[2].length_m - 0.44).abs() < 1e-12);
+        let spec = load_scenario_named(&scenarios_dir(), "obstacle_avoidance").unwrap();
+        let beside = scale_scenario(&spec, &BodyDimensions::COMAN, &stiff);
+        assert!((beside.feet.clearance_m - 0.025).abs() < 1e-12);
+        assert!((beside.obstacles[0].size_m[2] - 0.36).abs() < 1e-12);
     }
 
     #[test]
