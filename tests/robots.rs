@@ -157,7 +157,9 @@ fn run(robot: &str, name: &str, avoidance: bool) -> ScenarioRun {
     run_scenario(&spec, &m, options).unwrap()
 }
 
-fn assert_safe_and_on_plan(robot: &str, name: &str) {
+/// Every self pair and obstacle distance of `robot`'s `name` run with avoidance stays
+/// at d_s − 1 mm or more; the run, for further checks.
+fn assert_safe(robot: &str, name: &str) -> ScenarioRun {
     let r = run(robot, name, true);
     let m = &r.metrics;
     for p in m.pairs.iter().chain(&m.obstacles) {
@@ -169,6 +171,12 @@ fn assert_safe_and_on_plan(robot: &str, name: &str) {
             p.at_time_s
         );
     }
+    r
+}
+
+fn assert_safe_and_on_plan(robot: &str, name: &str) {
+    let r = assert_safe(robot, name);
+    let m = &r.metrics;
     assert!(!m.landings.is_empty());
     for l in &m.landings {
         assert!(
@@ -199,21 +207,11 @@ fn g1_walks_three_scaled_experiments_safely_and_on_plan() {
     }
 }
 
-/// G1's obstacle avoidance keeps every distance but lands its detoured step 0.6 mm
-/// short (README "Robots"): the distances only.
+/// G1's obstacle avoidance keeps every distance but lands its detoured step 0.6 mm off
+/// (README "Robots"): the distances only.
 #[test]
 fn g1_avoids_the_scaled_box_safely() {
-    let r = run("g1", "obstacle_avoidance", true);
-    let m = &r.metrics;
-    for p in m.pairs.iter().chain(&m.obstacles) {
-        assert!(
-            p.min_distance_m >= m.d_s_m - 1e-3,
-            "g1 obstacle_avoidance: {} reached {:.5} m at {} s",
-            p.name,
-            p.min_distance_m,
-            p.at_time_s
-        );
-    }
+    assert_safe("g1", "obstacle_avoidance");
 }
 
 /// The swing heights follow each robot's level-sole lift: COMAN's and TALOS's lift at
