@@ -201,17 +201,15 @@ fn talos_walks_the_four_scaled_experiments_safely_and_on_plan() {
 }
 
 #[test]
-fn g1_walks_three_scaled_experiments_safely_and_on_plan() {
-    for name in ["cross_legged", "overstepping", "landing_modification"] {
+fn g1_walks_the_four_scaled_experiments_safely_and_on_plan() {
+    for name in [
+        "cross_legged",
+        "obstacle_avoidance",
+        "overstepping",
+        "landing_modification",
+    ] {
         assert_safe_and_on_plan("g1", name);
     }
-}
-
-/// G1's obstacle avoidance keeps every distance but lands its detoured step 0.6 mm off
-/// (README "Robots"): the distances only.
-#[test]
-fn g1_avoids_the_scaled_box_safely() {
-    assert_safe("g1", "obstacle_avoidance");
 }
 
 /// The swing heights follow each robot's level-sole lift: COMAN's and TALOS's lift at
