@@ -7,12 +7,15 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::ControllerModel;
+use sidestep::gait::scaling::BodyDimensions;
 use sidestep::gait::{load_scenario_named, scenarios_dir};
 use sidestep::model::{
     forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace, MAX_JOINTS,
 };
 use sidestep::qp::tasks::rotation_error;
-use sidestep::scenario::{run_scenario, scenario_for_robot, RunOptions, ScenarioRun};
+use sidestep::scenario::{
+    body_dimensions, run_scenario, scenario_for_robot, RunOptions, ScenarioRun,
+};
 
 fn config(robot: &str) -> std::path::PathBuf {
     match robot {
@@ -154,7 +157,9 @@ fn run(robot: &str, name: &str, avoidance: bool) -> ScenarioRun {
     run_scenario(&spec, &m, options).unwrap()
 }
 
-fn assert_safe_and_on_plan(robot: &str, name: &str) {
+/// Every self pair and obstacle distance of `robot`'s `name` run with avoidance stays
+/// at d_s − 1 mm or more; the run, for further checks.
+fn assert_safe(robot: &str, name: &str) -> ScenarioRun {
     let r = run(robot, name, true);
     let m = &r.metrics;
     for p in m.pairs.iter().chain(&m.obstacles) {
@@ -166,6 +171,12 @@ fn assert_safe_and_on_plan(robot: &str, name: &str) {
             p.at_time_s
         );
     }
+    r
+}
+
+fn assert_safe_and_on_plan(robot: &str, name: &str) {
+    let r = assert_safe(robot, name);
+    let m = &r.metrics;
     assert!(!m.landings.is_empty());
     for l in &m.landings {
         assert!(
@@ -190,10 +201,48 @@ fn talos_walks_the_four_scaled_experiments_safely_and_on_plan() {
 }
 
 #[test]
-fn g1_walks_cross_legged_and_obstacle_avoidance_safely_and_on_plan() {
-    for name in ["cross_legged", "obstacle_avoidance"] {
+fn g1_walks_the_four_scaled_experiments_safely_and_on_plan() {
+    for name in [
+        "cross_legged",
+        "obstacle_avoidance",
+        "overstepping",
+        "landing_modification",
+    ] {
         assert_safe_and_on_plan("g1", name);
     }
+}
+
+/// The swing heights follow each robot's level-sole lift: COMAN's and TALOS's lift at
+/// least as much as their leg ratio says (heights × s), G1's less (the bar and clearance
+/// × its lift ratio, the tall box × s).
+#[test]
+fn swing_heights_follow_the_level_sole_lift() {
+    let coman = BodyDimensions::COMAN;
+    let spec = load_scenario_named(&scenarios_dir(), "overstepping").unwrap();
+    for robot in ["coman", "talos", "g1"] {
+        let dims = body_dimensions(&model(robot)).unwrap();
+        let s = dims.leg_length_m / coman.leg_length_m;
+        let lift = dims.level_lift_m / coman.level_lift_m;
+        let scaled = scenario_for_robot(&spec, &model(robot)).unwrap();
+        let want = s.min(lift);
+        assert!(
+            (scaled.feet.clearance_m - 0.1 * want).abs() < 1e-12,
+            "{robot}"
+        );
+        assert!(
+            (scaled.obstacles[0].size_m[2] - 0.1 * want).abs() < 1e-12,
+            "{robot}"
+        );
+        match robot {
+            "g1" => assert!(lift < 0.7 * s, "g1: lift {lift}, s {s}"),
+            _ => assert!(lift > s, "{robot}: lift {lift}, s {s}"),
+        }
+    }
+    let spec = load_scenario_named(&scenarios_dir(), "obstacle_avoidance").unwrap();
+    let g1 = model("g1");
+    let s = body_dimensions(&g1).unwrap().leg_length_m / coman.leg_length_m;
+    let scaled = scenario_for_robot(&spec, &g1).unwrap();
+    assert!((scaled.obstacles[0].size_m[2] - spec.obstacles[0].size_m[2] * s).abs() < 1e-12);
 }
 
 #[test]
