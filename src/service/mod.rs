@@ -29,10 +29,13 @@ pub fn accepted_joint_ranges(
     model: &crate::control::ControllerModel,
 ) -> Result<crate::msg::JointRanges, crate::msg::JointRangesError> {
     let robot = &model.robot;
+    // The robot's n joints: a sample must carry exactly these (`joint_count` = n).
+    let n = robot.n_joints();
+    let used = |v: &crate::model::JointVector| v.as_slice().get(..n).unwrap_or(&[]).to_vec();
     crate::msg::JointRanges::new(
-        robot.lower_limits_rad().as_slice(),
-        robot.upper_limits_rad().as_slice(),
-        model.velocity_limit_rad_s.as_slice(),
+        &used(robot.lower_limits_rad()),
+        &used(robot.upper_limits_rad()),
+        &used(&model.velocity_limit_rad_s),
     )
     .and_then(|r| {
         r.widened(
