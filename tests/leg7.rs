@@ -14,8 +14,9 @@ use sidestep::model::{
     forward_kinematics, manipulability, manipulability_gradient_to, sole_jacobians, JointVector,
     KinematicsWorkspace, MAX_JOINTS,
 };
-use sidestep::qp::tasks::rotation_error;
 use sidestep::scenario::{run_scenario, scenario_for_robot, RunOptions};
+
+mod common;
 
 fn fixture() -> ControllerModel {
     let path =
@@ -59,32 +60,8 @@ proptest! {
     #[test]
     fn jacobians_equal_finite_differences(u in proptest::collection::vec(0.0f64..1.0, MAX_JOINTS)) {
         let m = fixture();
-        let robot = &m.robot;
-        let q = q_from(&m, &u);
-        let mut ws = KinematicsWorkspace::new(robot);
-        forward_kinematics(robot, &mut ws, &q);
-        sole_jacobians(robot, &mut ws);
-        let jac = [*ws.sole_jacobian(0), *ws.sole_jacobian(1)];
-        let h = 1e-6;
-        let mut worst: f64 = 0.0;
-        for j in 0..MAX_JOINTS {
-            let (mut qp, mut qm) = (q, q);
-            qp[j] += h;
-            qm[j] -= h;
-            forward_kinematics(robot, &mut ws, &qp);
-            let plus = [*ws.pelvis_T_sole(0), *ws.pelvis_T_sole(1)];
-            forward_kinematics(robot, &mut ws, &qm);
-            let minus = [*ws.pelvis_T_sole(0), *ws.pelvis_T_sole(1)];
-            for leg in 0..2 {
-                let v = (plus[leg].translation.vector - minus[leg].translation.vector) / (2.0 * h);
-                let w = rotation_error(&plus[leg].rotation, &minus[leg].rotation) / (2.0 * h);
-                for r in 0..3 {
-                    worst = worst.max((jac[leg][(r, j)] - v[r]).abs());
-                    worst = worst.max((jac[leg][(r + 3, j)] - w[r]).abs());
-                }
-            }
-        }
-        prop_assert!(worst <= 1e-6, "|J - J_fd| = {worst:e}");
+        let err = common::kinematics::sole_jacobian_fd_error(&m.robot, &q_from(&m, &u));
+        prop_assert!(err <= 1e-6, "|J - J_fd| = {err:e}");
     }
 
     /// ∇f of eq 16 (the product of each 6 × 7 block's singular values) against
@@ -112,9 +89,7 @@ proptest! {
         let h = 1e-6;
         let mut worst: f64 = 0.0;
         for j in 0..MAX_JOINTS {
-            let (mut qp, mut qm) = (q, q);
-            qp[j] += h;
-            qm[j] -= h;
+            let (qp, qm) = common::kinematics::nudged(&q, j, h);
             let fd = (f_at(&mut ws, &qp) - f_at(&mut ws, &qm)) / (2.0 * h);
             worst = worst.max((gradient[j] - fd).abs());
         }

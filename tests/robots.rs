@@ -9,13 +9,12 @@ use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::ControllerModel;
 use sidestep::gait::scaling::BodyDimensions;
 use sidestep::gait::{load_scenario_named, scenarios_dir};
-use sidestep::model::{
-    forward_kinematics, sole_jacobians, JointVector, KinematicsWorkspace, MAX_JOINTS,
-};
-use sidestep::qp::tasks::rotation_error;
+use sidestep::model::{forward_kinematics, JointVector, KinematicsWorkspace, MAX_JOINTS};
 use sidestep::scenario::{
     body_dimensions, run_scenario, scenario_for_robot, RunOptions, ScenarioRun,
 };
+
+mod common;
 
 fn config(robot: &str) -> std::path::PathBuf {
     match robot {
@@ -32,36 +31,6 @@ fn model(robot: &str) -> ControllerModel {
 
 const ROBOTS: [&str; 3] = ["coman", "talos", "g1"];
 
-/// Largest |J − J_fd| over both soles at `q` (central differences, h = 1e-6).
-fn jacobian_fd_error(m: &ControllerModel, q: &JointVector) -> f64 {
-    let robot = &m.robot;
-    let mut ws = KinematicsWorkspace::new(robot);
-    forward_kinematics(robot, &mut ws, q);
-    sole_jacobians(robot, &mut ws);
-    let jac = [*ws.sole_jacobian(0), *ws.sole_jacobian(1)];
-    let h = 1e-6;
-    let mut worst: f64 = 0.0;
-    for j in 0..robot.n_joints() {
-        let (mut qp, mut qm) = (*q, *q);
-        qp[j] += h;
-        qm[j] -= h;
-        forward_kinematics(robot, &mut ws, &qp);
-        let plus = [*ws.pelvis_T_sole(0), *ws.pelvis_T_sole(1)];
-        forward_kinematics(robot, &mut ws, &qm);
-        let minus = [*ws.pelvis_T_sole(0), *ws.pelvis_T_sole(1)];
-        for leg in 0..2 {
-            let v = (plus[leg].translation.vector - minus[leg].translation.vector) / (2.0 * h);
-            // Angular velocity in pelvis axes: the rotation from minus to plus.
-            let w = rotation_error(&plus[leg].rotation, &minus[leg].rotation) / (2.0 * h);
-            for r in 0..3 {
-                worst = worst.max((jac[leg][(r, j)] - v[r]).abs());
-                worst = worst.max((jac[leg][(r + 3, j)] - w[r]).abs());
-            }
-        }
-    }
-    worst
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     #[test]
@@ -72,7 +41,7 @@ proptest! {
         let m = model(ROBOTS[robot]);
         let (lo, hi) = (m.robot.lower_limits_rad(), m.robot.upper_limits_rad());
         let q = JointVector::from_fn(|i, _| lo[i] + u[i] * (hi[i] - lo[i]));
-        let err = jacobian_fd_error(&m, &q);
+        let err = common::kinematics::sole_jacobian_fd_error(&m.robot, &q);
         prop_assert!(err <= 1e-6, "{}: |J - J_fd| = {err:e}", ROBOTS[robot]);
     }
 }

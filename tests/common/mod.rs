@@ -2,6 +2,7 @@
 //! needs one). Each test binary compiles its own copy and uses part of it.
 #![allow(dead_code)]
 
+pub mod kinematics;
 pub mod mujoco;
 pub mod procs;
 pub mod python;
