@@ -98,6 +98,25 @@ proptest! {
     }
 }
 
+/// The worst Jacobian error over 200 seeded random q within limits, printed (the figure
+/// the README quotes) and within the bound.
+#[test]
+fn the_worst_jacobian_error_over_200_random_q_is_far_below_the_bound() {
+    use sidestep::sim::rng::{seeded, RngExt};
+    let m = fixture();
+    let mut rng = seeded(0x1e97);
+    let worst = (0..200)
+        .map(|_| {
+            let u: Vec<f64> = (0..MAX_JOINTS)
+                .map(|_| rng.random_range(0.0..1.0))
+                .collect();
+            common::kinematics::sole_jacobian_fd_error(&m.robot, &q_from(&m, &u))
+        })
+        .fold(0.0, f64::max);
+    eprintln!("7-joint fixture: worst |J - J_fd| over 200 random q = {worst:.1e}");
+    assert!(worst <= 1e-6, "{worst:e}");
+}
+
 #[test]
 fn soles_at_zero_equal_the_urdf_composed_by_hand() {
     let m = fixture();
