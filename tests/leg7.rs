@@ -9,12 +9,10 @@ use nalgebra::{Isometry3, Translation3, Vector3};
 use proptest::prelude::*;
 use sidestep::config::load_controller_config;
 use sidestep::control::ControllerModel;
-use sidestep::gait::{load_scenario_named, scenarios_dir};
 use sidestep::model::{
     forward_kinematics, manipulability, manipulability_gradient_to, sole_jacobians, JointVector,
     KinematicsWorkspace, MAX_JOINTS,
 };
-use sidestep::scenario::{run_scenario, scenario_for_robot, RunOptions};
 
 mod common;
 
@@ -152,33 +150,10 @@ fn soles_at_zero_equal_the_urdf_composed_by_hand() {
 #[test]
 fn the_scaled_cross_legged_walk_is_safe_and_on_plan_and_collides_without_avoidance() {
     let m = fixture();
-    let spec = load_scenario_named(&scenarios_dir(), "cross_legged").unwrap();
-    let spec = scenario_for_robot(&spec, &m).unwrap();
-    let on = run_scenario(&spec, &m, RunOptions::default()).unwrap();
-    let metrics = &on.metrics;
-    for p in &metrics.pairs {
-        assert!(
-            p.min_distance_m >= metrics.d_s_m - 1e-3,
-            "{} reached {:.5} m at {} s",
-            p.name,
-            p.min_distance_m,
-            p.at_time_s
-        );
-    }
-    assert!(!metrics.landings.is_empty());
-    for l in &metrics.landings {
-        assert!(
-            l.error_m <= 2e-4,
-            "landing {} off by {:.5} m",
-            l.landing.step,
-            l.error_m
-        );
-    }
-    let options = RunOptions {
-        avoidance: false,
-        ..Default::default()
-    };
-    let off = run_scenario(&spec, &m, options).unwrap();
+    let on = common::walks::run_scaled(&m, "cross_legged", true);
+    common::walks::assert_safe(&on, "leg7 cross_legged");
+    common::walks::assert_on_plan(&on, "leg7 cross_legged");
+    let off = common::walks::run_scaled(&m, "cross_legged", false);
     let worst = off
         .metrics
         .pairs

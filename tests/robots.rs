@@ -10,9 +10,7 @@ use sidestep::control::ControllerModel;
 use sidestep::gait::scaling::BodyDimensions;
 use sidestep::gait::{load_scenario_named, scenarios_dir};
 use sidestep::model::{forward_kinematics, JointVector, KinematicsWorkspace, MAX_JOINTS};
-use sidestep::scenario::{
-    body_dimensions, run_scenario, scenario_for_robot, RunOptions, ScenarioRun,
-};
+use sidestep::scenario::{body_dimensions, scenario_for_robot, ScenarioRun};
 
 mod common;
 
@@ -116,45 +114,20 @@ fn soles_at_zero_equal_the_urdf_composed_by_hand() {
 }
 
 fn run(robot: &str, name: &str, avoidance: bool) -> ScenarioRun {
-    let m = model(robot);
-    let spec = load_scenario_named(&scenarios_dir(), name).unwrap();
-    let spec = scenario_for_robot(&spec, &m).unwrap();
-    let options = RunOptions {
-        avoidance,
-        ..Default::default()
-    };
-    run_scenario(&spec, &m, options).unwrap()
+    common::walks::run_scaled(&model(robot), name, avoidance)
 }
 
 /// Every self pair and obstacle distance of `robot`'s `name` run with avoidance stays
 /// at d_s − 1 mm or more; the run, for further checks.
 fn assert_safe(robot: &str, name: &str) -> ScenarioRun {
     let r = run(robot, name, true);
-    let m = &r.metrics;
-    for p in m.pairs.iter().chain(&m.obstacles) {
-        assert!(
-            p.min_distance_m >= m.d_s_m - 1e-3,
-            "{robot} {name}: {} reached {:.5} m at {} s",
-            p.name,
-            p.min_distance_m,
-            p.at_time_s
-        );
-    }
+    common::walks::assert_safe(&r, &format!("{robot} {name}"));
     r
 }
 
 fn assert_safe_and_on_plan(robot: &str, name: &str) {
     let r = assert_safe(robot, name);
-    let m = &r.metrics;
-    assert!(!m.landings.is_empty());
-    for l in &m.landings {
-        assert!(
-            l.error_m <= 2e-4,
-            "{robot} {name}: landing {} off by {:.5} m",
-            l.landing.step,
-            l.error_m
-        );
-    }
+    common::walks::assert_on_plan(&r, &format!("{robot} {name}"));
 }
 
 #[test]

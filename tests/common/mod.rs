@@ -7,3 +7,4 @@ pub mod mujoco;
 pub mod procs;
 pub mod python;
 pub mod recording;
+pub mod walks;
