@@ -20,6 +20,10 @@
 //! - new path only: cold with the last 100 µs before the release spent spinning on
 //!   the core, and swept + rehearsed + spinning.
 //!
+//! - new path only: spin-gap rows, the core spinning (never asleep) for 10 µs … 5 ms
+//!   before each tick: how the cost grows with the wall time since the last tick when
+//!   nothing of this process sleeps or sweeps (`TICK_LATENCY_ONLY=spin-gap` alone).
+//!
 //! Each hot configuration replays the run in order (≥ 9,900 ticks), so the warm start
 //! sees the real tick-to-tick drift; each cold one 1,000 ticks. Wall time only.
 //!
@@ -49,10 +53,27 @@ enum Mode {
     ColdSpun,
     /// Cold + interference, rehearsed, then spinning the last `SPIN`.
     ColdSweptRehearsedSpun,
+    /// No sleep at all: the thread spins on its core for the gap before each tick
+    /// (nothing else of this process runs, nothing is swept). Whatever the tick loses
+    /// against `Hot` here was taken from the core's caches and predictors by
+    /// something outside the process in that wall time.
+    SpinGap(Duration),
 }
+
+/// The gaps of the spin-gap rows (µs): how the tick's cost grows with the wall time
+/// since the previous tick when the core never sleeps.
+const SPIN_GAPS_US: [u64; 6] = [10, 50, 200, 1_000, 2_000, 5_000];
 
 /// The stretch before the release spent spinning in the `*Spun` modes.
 const SPIN: Duration = Duration::from_micros(100);
+
+/// Spins on the core until `total` has passed.
+fn spin_for(total: Duration) {
+    let release = Instant::now() + total;
+    while Instant::now() < release {
+        std::hint::spin_loop();
+    }
+}
 
 /// Sleeps `total` less `SPIN`, then calls `before_spin` and spins to `total`.
 fn sleep_then_spin(total: Duration, before_spin: impl FnOnce()) {
@@ -125,6 +146,7 @@ fn measure(
                 std::thread::sleep(Duration::from_millis(5));
                 ws.rehearse(model);
             }
+            Mode::SpinGap(gap) => spin_for(gap),
             Mode::ColdSpun => sleep_then_spin(Duration::from_millis(5), || {}),
             Mode::ColdSweptRehearsedSpun => {
                 sweep(buffer);
@@ -163,7 +185,8 @@ fn controller(new: bool) -> ControllerModel {
 fn main() {
     // `cargo bench` passes --bench; `cargo test --benches` passes nothing: run small then.
     let quick = !std::env::args().any(|a| a == "--bench");
-    let hot_new_only = std::env::var("TICK_LATENCY_ONLY").is_ok_and(|v| v == "hot-new");
+    let only = std::env::var("TICK_LATENCY_ONLY").unwrap_or_default();
+    let hot_new_only = only == "hot-new";
     let mut inputs = common::cross_legged_inputs();
     if quick {
         inputs.truncate(200);
@@ -213,6 +236,10 @@ fn main() {
                 us(&hot.solve, 0.5)
             );
         }
+        return;
+    }
+    if only == "spin-gap" {
+        print_spin_gaps(&configs, &inputs, cold_ticks, &mut buffer);
         return;
     }
     for (name, obstacles) in &configs {
@@ -297,6 +324,7 @@ fn main() {
             us(&both.tick, 0.99),
         );
     }
+    print_spin_gaps(&configs, &inputs, cold_ticks, &mut buffer);
     if let [none, near, far, both] = p50_new_hot[..] {
         println!(
             "new path, hot p50: each near obstacle adds {:.3} µs, each far one {:.3} µs (2 near + 6 far vs 2 near: {:.3} µs each)",
@@ -304,5 +332,36 @@ fn main() {
             (far - none) / 6.0,
             (both - near) / 6.0
         );
+    }
+}
+
+/// New path, no obstacles and 2 near + 6 far: p50 / p99 of the whole tick after a
+/// spinning gap of each of `SPIN_GAPS_US` (the core never sleeps).
+fn print_spin_gaps(
+    configs: &[(&str, ObstacleSet)],
+    inputs: &[RecordedInputs],
+    ticks: usize,
+    buffer: &mut [u8],
+) {
+    println!(
+        "new path, the core spinning (never asleep) for a gap before each tick, whole tick p50 / p99 (µs):"
+    );
+    print!("{:>8}     ", "gap µs");
+    for gap in SPIN_GAPS_US {
+        print!(" | {gap:>15}");
+    }
+    println!();
+    for (name, obstacles) in configs
+        .iter()
+        .filter(|(n, _)| *n == "none" || *n == "2n + 6f")
+    {
+        let model = controller(true);
+        print!("{name:>8} new ");
+        for gap in SPIN_GAPS_US {
+            let gap = Duration::from_micros(gap);
+            let p = measure(&model, obstacles, inputs, Mode::SpinGap(gap), ticks, buffer);
+            print!(" | {:>6.2} / {:>6.2}", us(&p.tick, 0.5), us(&p.tick, 0.99));
+        }
+        println!();
     }
 }
