@@ -66,6 +66,20 @@ pub fn pair_geometry_to(
         set_degenerate(out, pelvis_T_1, v1);
         return true;
     }
+    if let Some((p1, p2)) = separated_cores_pelvis(v1, pelvis_T_1, v2, pelvis_T_2) {
+        let delta = p1 - p2;
+        let core_distance_m = delta.norm();
+        // The same test and outputs as `core_geometry`'s separated case, in the
+        // pelvis frame directly (both are exact to rounding).
+        if core_distance_m > TOUCH_TOL_M && core_distance_m.is_finite() {
+            let normal = delta / core_distance_m;
+            out.distance_m = core_distance_m - v1.radius_m - v2.radius_m;
+            out.p1_pelvis = Point3::from(p1 - normal * v1.radius_m);
+            out.p2_pelvis = Point3::from(p2 + normal * v2.radius_m);
+            out.normal_pelvis = normal;
+            return false;
+        }
+    }
     let pelvis_T_core1 = pelvis_T_1 * v1.frame_T_core;
     let pelvis_T_core2 = pelvis_T_2 * v2.frame_T_core;
     let core1_T_core2 = pelvis_T_core1.inv_mul(&pelvis_T_core2);
@@ -88,6 +102,71 @@ pub fn pair_geometry_to(
         return true;
     }
     core.degenerate
+}
+
+/// Closest points of the two cores in the pelvis frame, for the pairs with a closed
+/// form (segment–segment, segment–box): the segments' ends are posed straight into
+/// the pelvis frame (segment–segment) or into the box's frame (segment–box), which
+/// costs two rotations per segment instead of composing core frames. None for
+/// box–box (GJK in `core_geometry`). The caller checks the distance: touching or
+/// overlapping cores go through `core_geometry`.
+fn separated_cores_pelvis(
+    v1: &CollisionVolume,
+    pelvis_T_1: &Isometry3<f64>,
+    v2: &CollisionVolume,
+    pelvis_T_2: &Isometry3<f64>,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    // A segment core's frame is a pure translation of its owning frame (volume.rs).
+    let ends = |v: &CollisionVolume, half_m: &Vector3<f64>, frame_T: &Isometry3<f64>| {
+        let centre = frame_T * Point3::from(v.frame_T_core.translation.vector);
+        let half = frame_T.rotation * half_m;
+        (centre.coords - half, centre.coords + half)
+    };
+    match (&v1.core, &v2.core) {
+        (Core::Segment { half_m: h1, .. }, Core::Segment { half_m: h2, .. }) => {
+            let (a1, b1) = ends(v1, h1, pelvis_T_1);
+            let (a2, b2) = ends(v2, h2, pelvis_T_2);
+            let (pa1, pb1, pa2, pb2) = (
+                to_pvector(&a1),
+                to_pvector(&b1),
+                to_pvector(&a2),
+                to_pvector(&b2),
+            );
+            let (loc1, loc2) =
+                closest_points_segment_segment_with_locations_nD((&pa1, &pb1), (&pa2, &pb2));
+            let s1 = parry3d_f64::shape::Segment::new(pa1, pb1);
+            let s2 = parry3d_f64::shape::Segment::new(pa2, pb2);
+            Some((
+                from_pvector(s1.point_at(&loc1)),
+                from_pvector(s2.point_at(&loc2)),
+            ))
+        }
+        (Core::Segment { half_m, .. }, Core::Cuboid { half_extents_m, .. }) => {
+            let pelvis_T_box = pelvis_T_2 * v2.frame_T_core;
+            let box_T_1 = pelvis_T_box.inv_mul(pelvis_T_1);
+            let (a, b) = ends(v1, half_m, &box_T_1);
+            let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
+            Some((
+                pelvis_T_box
+                    .transform_point(&Point3::from(on_segment))
+                    .coords,
+                pelvis_T_box.transform_point(&Point3::from(on_box)).coords,
+            ))
+        }
+        (Core::Cuboid { half_extents_m, .. }, Core::Segment { half_m, .. }) => {
+            let pelvis_T_box = pelvis_T_1 * v1.frame_T_core;
+            let box_T_2 = pelvis_T_box.inv_mul(pelvis_T_2);
+            let (a, b) = ends(v2, half_m, &box_T_2);
+            let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
+            Some((
+                pelvis_T_box.transform_point(&Point3::from(on_box)).coords,
+                pelvis_T_box
+                    .transform_point(&Point3::from(on_segment))
+                    .coords,
+            ))
+        }
+        (Core::Cuboid { .. }, Core::Cuboid { .. }) => None,
+    }
 }
 
 /// Signed distance geometry of two cores, in the core-1 frame.
