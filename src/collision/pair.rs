@@ -116,16 +116,10 @@ fn separated_cores_pelvis(
     v2: &CollisionVolume,
     pelvis_T_2: &Isometry3<f64>,
 ) -> Option<(Vector3<f64>, Vector3<f64>)> {
-    // A segment core's frame is a pure translation of its owning frame (volume.rs).
-    let ends = |v: &CollisionVolume, half_m: &Vector3<f64>, frame_T: &Isometry3<f64>| {
-        let centre = frame_T * Point3::from(v.frame_T_core.translation.vector);
-        let half = frame_T.rotation * half_m;
-        (centre.coords - half, centre.coords + half)
-    };
     match (&v1.core, &v2.core) {
         (Core::Segment { half_m: h1, .. }, Core::Segment { half_m: h2, .. }) => {
-            let (a1, b1) = ends(v1, h1, pelvis_T_1);
-            let (a2, b2) = ends(v2, h2, pelvis_T_2);
+            let (a1, b1) = segment_ends(v1, h1, pelvis_T_1);
+            let (a2, b2) = segment_ends(v2, h2, pelvis_T_2);
             let (pa1, pb1, pa2, pb2) = (
                 to_pvector(&a1),
                 to_pvector(&b1),
@@ -141,32 +135,46 @@ fn separated_cores_pelvis(
                 from_pvector(s2.point_at(&loc2)),
             ))
         }
-        (Core::Segment { half_m, .. }, Core::Cuboid { half_extents_m, .. }) => {
-            let pelvis_T_box = pelvis_T_2 * v2.frame_T_core;
-            let box_T_1 = pelvis_T_box.inv_mul(pelvis_T_1);
-            let (a, b) = ends(v1, half_m, &box_T_1);
-            let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
-            Some((
-                pelvis_T_box
-                    .transform_point(&Point3::from(on_segment))
-                    .coords,
-                pelvis_T_box.transform_point(&Point3::from(on_box)).coords,
-            ))
-        }
+        (Core::Segment { half_m, .. }, Core::Cuboid { half_extents_m, .. }) => Some(
+            segment_box_pelvis((v1, half_m, pelvis_T_1), (v2, half_extents_m, pelvis_T_2)),
+        ),
         (Core::Cuboid { half_extents_m, .. }, Core::Segment { half_m, .. }) => {
-            let pelvis_T_box = pelvis_T_1 * v1.frame_T_core;
-            let box_T_2 = pelvis_T_box.inv_mul(pelvis_T_2);
-            let (a, b) = ends(v2, half_m, &box_T_2);
-            let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
-            Some((
-                pelvis_T_box.transform_point(&Point3::from(on_box)).coords,
-                pelvis_T_box
-                    .transform_point(&Point3::from(on_segment))
-                    .coords,
-            ))
+            let (on_segment, on_box) =
+                segment_box_pelvis((v2, half_m, pelvis_T_2), (v1, half_extents_m, pelvis_T_1));
+            Some((on_box, on_segment))
         }
         (Core::Cuboid { .. }, Core::Cuboid { .. }) => None,
     }
+}
+
+/// The ends of a segment core placed by `frame_T` (which maps the volume's owning
+/// frame into the target frame). A segment core's frame is a pure translation of its
+/// owning frame (volume.rs).
+fn segment_ends(
+    v: &CollisionVolume,
+    half_m: &Vector3<f64>,
+    frame_T: &Isometry3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let centre = frame_T * Point3::from(v.frame_T_core.translation.vector);
+    let half = frame_T.rotation * half_m;
+    (centre.coords - half, centre.coords + half)
+}
+
+/// (point on the segment, point on the box), pelvis frame: the segment's ends taken
+/// into the box's frame, the closed form there, the two points back.
+fn segment_box_pelvis(
+    (segment, half_m, pelvis_T_s): (&CollisionVolume, &Vector3<f64>, &Isometry3<f64>),
+    (cuboid, half_extents_m, pelvis_T_c): (&CollisionVolume, &Vector3<f64>, &Isometry3<f64>),
+) -> (Vector3<f64>, Vector3<f64>) {
+    let pelvis_T_box = pelvis_T_c * cuboid.frame_T_core;
+    let (a, b) = segment_ends(segment, half_m, &pelvis_T_box.inv_mul(pelvis_T_s));
+    let (on_segment, on_box) = closest_points_segment_box(&a, &b, half_extents_m);
+    (
+        pelvis_T_box
+            .transform_point(&Point3::from(on_segment))
+            .coords,
+        pelvis_T_box.transform_point(&Point3::from(on_box)).coords,
+    )
 }
 
 /// Signed distance geometry of two cores, in the core-1 frame.
