@@ -25,7 +25,10 @@
 //!   nothing of this process sleeps or sweeps (`TICK_LATENCY_ONLY=spin-gap` alone).
 //!
 //! Each hot configuration replays the run in order (≥ 9,900 ticks), so the warm start
-//! sees the real tick-to-tick drift; each cold one 1,000 ticks. Wall time only.
+//! sees the real tick-to-tick drift; the old and the new path's hot rows take turns,
+//! one whole replay each, after an untimed replay of each, so that both see the same
+//! stretch of a host whose speed changes within a second. Each cold row is 1,000
+//! ticks. Wall time only.
 //!
 //! `TICK_LATENCY_ONLY=hot-new` runs only the new path's hot rows (10× as many
 //! ticks), so that `perf record` on the bench binary sees nothing else.
@@ -109,30 +112,47 @@ fn sweep(buffer: &mut [u8]) {
     black_box(&buffer);
 }
 
-fn measure(
-    model: &ControllerModel,
-    obstacles: &ObstacleSet,
-    inputs: &[RecordedInputs],
-    mode: Mode,
-    ticks: usize,
-    buffer: &mut [u8],
-) -> Percentiles {
-    let mut ws = TickWorkspace::new(model).expect("workspace");
-    let mut out = TickOutput::new(model.n_rows());
-    let mut p = Percentiles {
-        tick: histogram(),
-        assemble: histogram(),
-        solve: histogram(),
-        clarabel: 0,
-        ticks: 0,
-    };
-    let mut k = 0usize;
-    while p.ticks < ticks {
-        if k % inputs.len() == 0 {
+/// One path's replay state: its workspace, output and histograms, and where in the
+/// recorded run it is.
+struct Replay {
+    ws: TickWorkspace,
+    out: TickOutput,
+    p: Percentiles,
+    k: usize,
+}
+
+impl Replay {
+    fn new(model: &ControllerModel) -> Self {
+        Self {
+            ws: TickWorkspace::new(model).expect("workspace"),
+            out: TickOutput::new(model.n_rows()),
+            p: Percentiles {
+                tick: histogram(),
+                assemble: histogram(),
+                solve: histogram(),
+                clarabel: 0,
+                ticks: 0,
+            },
+            k: 0,
+        }
+    }
+
+    /// The next recorded tick after `mode`'s pause, timed (the workspace is reset
+    /// whenever the replay starts the run again).
+    fn tick(
+        &mut self,
+        model: &ControllerModel,
+        obstacles: &ObstacleSet,
+        inputs: &[RecordedInputs],
+        mode: Mode,
+        buffer: &mut [u8],
+    ) {
+        let (ws, out, p) = (&mut self.ws, &mut self.out, &mut self.p);
+        if self.k % inputs.len() == 0 {
             ws.reset();
         }
-        let r = &inputs[k % inputs.len()];
-        k += 1;
+        let r = &inputs[self.k % inputs.len()];
+        self.k += 1;
         let i = r.tick_inputs(obstacles);
         match mode {
             Mode::Hot => {}
@@ -154,10 +174,10 @@ fn measure(
             }
         }
         let t0 = Instant::now();
-        let assembled = assemble(model, &mut ws, &i, &mut out);
+        let assembled = assemble(model, ws, &i, out);
         let t1 = Instant::now();
         if let Some(a) = assembled {
-            solve(model, &mut ws, &a, &mut out);
+            solve(model, ws, &a, out);
         }
         let t2 = Instant::now();
         let ns = |d: Duration| (d.as_nanos() as u64).max(1);
@@ -168,7 +188,47 @@ fn measure(
         p.clarabel +=
             usize::from(out.report.qp.path == SolvePath::Clarabel || out.report.qp.iterations > 0);
     }
-    p
+}
+
+fn measure(
+    model: &ControllerModel,
+    obstacles: &ObstacleSet,
+    inputs: &[RecordedInputs],
+    mode: Mode,
+    ticks: usize,
+    buffer: &mut [u8],
+) -> Percentiles {
+    let mut replay = Replay::new(model);
+    while replay.p.ticks < ticks {
+        replay.tick(model, obstacles, inputs, mode, buffer);
+    }
+    replay.p
+}
+
+/// The hot rows of the old and the new path, one whole replay of the run each in
+/// turn, so that both see the same stretch of the host (whose speed switches by
+/// 1.3–1.9× within a second here), after one untimed replay of each (the core
+/// comes out of the cold rows' sleeps). `ticks` per path, rounded up to whole replays.
+fn measure_hot_pair(
+    (old, new): (&ControllerModel, &ControllerModel),
+    obstacles: &ObstacleSet,
+    inputs: &[RecordedInputs],
+    ticks: usize,
+    buffer: &mut [u8],
+) -> (Percentiles, Percentiles) {
+    for model in [old, new] {
+        measure(model, obstacles, inputs, Mode::Hot, inputs.len(), buffer);
+    }
+    let mut replays = [Replay::new(old), Replay::new(new)];
+    while replays[1].p.ticks < ticks {
+        for (replay, model) in replays.iter_mut().zip([old, new]) {
+            for _ in 0..inputs.len() {
+                replay.tick(model, obstacles, inputs, Mode::Hot, buffer);
+            }
+        }
+    }
+    let [old, new] = replays;
+    (old.p, new.p)
 }
 
 fn controller(new: bool) -> ControllerModel {
@@ -243,16 +303,15 @@ fn main() {
         return;
     }
     for (name, obstacles) in &configs {
-        for new in [false, true] {
+        let hot_pair = measure_hot_pair(
+            (&controller(false), &controller(true)),
+            obstacles,
+            &inputs,
+            hot_ticks,
+            &mut buffer,
+        );
+        for (new, hot) in [(false, hot_pair.0), (true, hot_pair.1)] {
             let model = controller(new);
-            let hot = measure(
-                &model,
-                obstacles,
-                &inputs,
-                Mode::Hot,
-                hot_ticks,
-                &mut buffer,
-            );
             let cold = measure(
                 &model,
                 obstacles,
