@@ -1,6 +1,8 @@
 //! The paper's four experiments (Sec III), each with and without avoidance: the
 //! regression tests of the scenario runner (real gait, real tick, real solver).
 
+mod common;
+
 use sidestep::config::{default_config_path, load_controller_config};
 use sidestep::control::ControllerModel;
 use sidestep::gait::{load_scenario_named, scenarios_dir};
@@ -197,16 +199,8 @@ fn perception_boxes_on_a_planned_footstep_move_the_landing() {
             ..Default::default()
         },
     );
+    common::walks::assert_safe(&r, "landing_modification, obstacles to the controller only");
     let m = &r.metrics;
-    for p in m.pairs.iter().chain(&m.obstacles) {
-        assert!(
-            p.min_distance_m >= m.d_s_m - 1e-3,
-            "{} reached {:.5} m at {} s",
-            p.name,
-            p.min_distance_m,
-            p.at_time_s
-        );
-    }
     let (bar_x0, _) = bar_x_range(&r);
     let second = m
         .landings
